@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(mpe VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MPE_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(MPE_BUILD_CLI "Build the mpe command-line program" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)  # Debian's package reports 1.4.2: no version here
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+find_package(tomlplusplus REQUIRED)
+
+add_subdirectory(libmpe)
+
+if(MPE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(EXPORT mpeTargets NAMESPACE mpe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
+configure_package_config_file(cmake/mpeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mpeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mpeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mpeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mpeConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)

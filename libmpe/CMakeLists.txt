@@ -1,0 +1,29 @@
+include(${PROJECT_SOURCE_DIR}/cmake/builtin_plugins.cmake)
+file(GLOB MPE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE MPE_PLUGIN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/plugins/*.cpp)
+mpe_generate_plugin_list(${CMAKE_CURRENT_BINARY_DIR}/builtin_plugins.cpp ${MPE_PLUGIN_SOURCES})
+
+# The library target is libmpe (file libmpe.a); the executable target is mpe.
+add_library(libmpe STATIC ${MPE_CORE_SOURCES} ${MPE_PLUGIN_SOURCES}
+            ${CMAKE_CURRENT_BINARY_DIR}/builtin_plugins.cpp)
+add_library(mpe::mpe ALIAS libmpe)
+set_target_properties(libmpe PROPERTIES OUTPUT_NAME mpe EXPORT_NAME mpe)
+target_include_directories(libmpe PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(libmpe PUBLIC cxx_std_20)
+target_link_libraries(libmpe
+  PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE nanoflann::nanoflann tomlplusplus::tomlplusplus
+          VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+target_compile_options(libmpe PRIVATE -Wall -Wextra)
+
+if(MPE_BUILD_CLI)
+  add_executable(mpe app/main.cpp)
+  target_link_libraries(mpe PRIVATE libmpe)
+  install(TARGETS mpe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+include(GNUInstallDirs)
+install(TARGETS libmpe EXPORT mpeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/mpe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,26 @@
+#pragma once
+// Shape f(s) of a seabed deformation body, s = x - x_c, on a flat bed y = 0,
+// and its body-fitted particle layers (method.md §8).
+#include <vector>
+
+#include "mpe/particles.hpp"
+
+namespace mpe {
+
+class BedShape {
+ public:
+  static constexpr const char* concept_name = "bed shape";
+  virtual ~BedShape() = default;
+  // Height of the body surface above the bed (m) at s = x - x_c; 0 outside it.
+  virtual double height(double s) const = 0;
+  // The body occupies s in [-half_width, half_width] (m).
+  virtual double half_width() const = 0;
+  // Whether (s, y) lies inside the body.
+  virtual bool inside(double s, double y) const { return y >= 0 && y < height(s); }
+  // Particle layer k (k = 0 on the surface, k >= 1 offset inward by k l0 along
+  // the normal), points at arc-length spacing close to l0, relative to (x_c, 0).
+  // The default walks the graph y = f(s); shapes with corners override it.
+  virtual std::vector<Vec2> layer(int k, double l0) const;
+};
+
+}  // namespace mpe

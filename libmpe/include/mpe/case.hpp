@@ -1,0 +1,83 @@
+#pragma once
+// A case: the scene (fluid regions, fixed walls, seabed-motion bodies), the
+// physics, the numerics (plug-ins by registry name), time and output.
+// The TOML case file (case_file.hpp) and the C++ API fill the same struct.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mpe/bed_shape.hpp"
+#include "mpe/params.hpp"
+#include "mpe/seabed_motion.hpp"
+
+namespace mpe {
+
+// A plug-in chosen by registry name, with its parameters.
+struct PluginSpec {
+  std::string type;
+  Params params;
+};
+
+// Axis-aligned rectangle [x0, x1] x [y0, y1] (m).
+struct Rect {
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+};
+
+struct BodySpec {
+  double x_center = 0;  // initial position of the body centre (m)
+  PluginSpec shape;     // from the bed-shape registry
+  PluginSpec motion;    // from the seabed-motion registry
+  // Set directly from C++ or Python, these take the place of the specs.
+  std::shared_ptr<BedShape> shape_object;
+  std::shared_ptr<SeabedMotion> motion_object;
+};
+
+struct GaugeSpec {
+  std::string name;
+  double x = 0;  // m
+};
+
+struct Case {
+  std::string name = "case";
+
+  // physics
+  double rho = 1000.0;             // kg/m^3
+  double nu = 1.0e-6;              // m^2/s
+  double g = 9.81;                 // m/s^2
+  double gamma = 7.0;              // Tait exponent
+  double sound_speed_factor = 5;   // c = k_c v_c, k_c >= 5 (method.md §3)
+
+  // scene
+  double depth = 0;                // still-water depth h (m)
+  double l0 = 0;                   // particle spacing (m)
+  double re_over_l0 = 3.1;         // r_e / l0
+  std::vector<Rect> fluid;         // water at rest, filled with the lattice
+  std::vector<Rect> walls;         // solid; only the layers the boundary needs are kept
+  std::vector<BodySpec> bodies;
+
+  // numerics
+  PluginSpec kernel{"third_order", Params("kernel")};
+  PluginSpec neighbours{"kdtree", Params("neighbours")};
+  PluginSpec boundary{"wall_particles", Params("boundary")};
+  PluginSpec free_surface{"two_criterion", Params("free_surface")};
+  std::vector<PluginSpec> stabilisers{{"artificial_viscosity", Params("stabiliser")}};
+  double dt = 0;                   // s; 0 chooses it from the Courant limits
+  double courant = 0.3;            // c dt / l0 when dt is chosen
+  double skin_over_l0 = 0.4;       // neighbour-list skin s / l0 (0: rebuild every step)
+  std::string start = "hydrostatic";  // "hydrostatic" (pre-compressed) or "lattice"
+  double settle_time = 0;          // s of damped settling before t = 0
+
+  // time and output
+  double t_end = 1.0;              // s
+  double output_interval = 0.05;   // s between VTK frames (0: none but the first and last)
+  double gauge_interval = 0;       // s between gauge samples (0: every step)
+  std::vector<std::string> fields{"velocity", "pressure", "number_density", "kind",
+                                  "free_surface"};
+  std::vector<GaugeSpec> gauges;
+
+  // The usual tank: a bed y <= 0 from x0 to x0 + length, vertical walls at both
+  // ends up to wall_height, and water of the case's depth between them.
+  void add_tank(double x0, double length, double wall_height);
+};
+
+}  // namespace mpe

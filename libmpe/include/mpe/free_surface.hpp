@@ -1,0 +1,28 @@
+#pragma once
+// Which particles lie on the free surface (and so get p = 0), method.md §6.
+#include <span>
+
+#include "mpe/kernel.hpp"
+
+namespace mpe {
+
+// A configuration of the particles as the operators see it.
+struct Configuration {
+  std::span<const Vec2> position;        // m
+  std::span<const Kind> kind;
+  std::span<const double> number_density;
+  const NeighbourList& neighbours;
+  const Kernel& kernel;
+  const Lattice& lattice;
+};
+
+class FreeSurfaceDetector {
+ public:
+  static constexpr const char* concept_name = "free-surface detector";
+  virtual ~FreeSurfaceDetector() = default;
+  // Sets flag[i] = 1 for fluid, wall and msd particles on the free surface
+  // (0 otherwise; dummy particles are always 0).
+  virtual void detect(const Configuration& c, std::span<std::uint8_t> flag) const = 0;
+};
+
+}  // namespace mpe

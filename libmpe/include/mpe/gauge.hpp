@@ -1,0 +1,34 @@
+#pragma once
+// Wave gauges (method.md §9): elevation at x_g from the highest surface fluid
+// particle on each side within 2 l0, interpolated linearly. A gauge that
+// cannot read says so (no value), never invents one.
+#include <optional>
+#include <string>
+
+#include "mpe/particles.hpp"
+
+namespace mpe {
+
+class WaveGauge {
+ public:
+  WaveGauge(std::string name, double x, double l0) : name_(std::move(name)), x_(x), l0_(l0) {}
+  // Surface height y (m) at x_g, or nothing.
+  std::optional<double> level(const Particles& p) const;
+  // Sets the settled level from which elevation is measured.
+  void set_reference(double y) { reference_ = y; }
+  double reference() const { return reference_; }
+  // eta = level - reference (m), or nothing.
+  std::optional<double> elevation(const Particles& p) const {
+    auto y = level(p);
+    if (!y) return std::nullopt;
+    return *y - reference_;
+  }
+  const std::string& name() const { return name_; }
+  double x() const { return x_; }
+
+ private:
+  std::string name_;
+  double x_, l0_, reference_ = 0;
+};
+
+}  // namespace mpe

@@ -1,0 +1,35 @@
+#pragma once
+// Runs a case to its end time, writing the VTK series, gauges.csv and run.json.
+#include <atomic>
+#include <filesystem>
+#include <functional>
+
+#include "mpe/case.hpp"
+
+namespace mpe {
+
+struct Progress {
+  double time = 0, t_end = 0;
+  long step = 0;
+  double particle_steps_per_second = 0;
+  double eta_seconds = 0;  // estimated wall time left
+};
+
+struct RunOptions {
+  std::filesystem::path out_dir = "out";
+  int threads = 0;  // 0: OpenMP default
+  std::function<void(const Progress&)> progress;  // called about once a second
+  const std::atomic<bool>* stop = nullptr;        // set to stop cleanly after a step
+};
+
+struct RunSummary {
+  long steps = 0;
+  double dt = 0, t_end = 0, wall_seconds = 0, us_per_particle_step = 0;
+  std::size_t particles = 0;
+  int threads = 1;
+  bool stopped = false;  // stopped early through RunOptions::stop
+};
+
+RunSummary run_case(const Case& c, const RunOptions& options);
+
+}  // namespace mpe

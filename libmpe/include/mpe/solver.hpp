@@ -1,0 +1,80 @@
+#pragma once
+// The MPE time step (method.md §7) on a scene built from a Case.
+#include <memory>
+#include <vector>
+
+#include "mpe/boundary.hpp"
+#include "mpe/case.hpp"
+#include "mpe/free_surface.hpp"
+#include "mpe/kernel.hpp"
+#include "mpe/neighbour_search.hpp"
+#include "mpe/registry.hpp"
+#include "mpe/stabiliser.hpp"
+
+namespace mpe {
+
+struct ParticleCounts {
+  std::size_t fluid = 0, wall = 0, dummy = 0, msd = 0, total = 0;
+};
+
+class Solver {
+ public:
+  // Builds the scene and the plug-ins; throws CaseError on bad input, before
+  // anything runs.
+  explicit Solver(const Case& c);
+  ~Solver();
+
+  // One predictor-corrector step of size dt(). Throws RunError if the state
+  // becomes non-finite.
+  void step();
+
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  double dt() const { return dt_; }
+  const Particles& particles() const { return particles_; }
+  const Case& settings() const { return case_; }
+  const Lattice& lattice() const { return lattice_; }
+  const PluginContext& context() const { return context_; }
+  const Kernel& kernel() const { return *kernel_; }
+  ParticleCounts counts() const;
+  long neighbour_builds() const { return builds_; }
+  // Largest fluid speed at the end of the last step (m/s).
+  double max_fluid_speed() const;
+  // The time-step limits of method.md §7 for this case (s): the smallest of
+  // l0 / c, 0.25 l0 / v_c and 1e-3.
+  double dt_limit() const { return dt_limit_; }
+
+ private:
+  void build_scene();
+  void precompress();
+  void settle(double duration);
+  void update_neighbours(std::span<const Vec2> positions);
+  void move_bodies(double t_new);
+  void predictor();
+  void pressure_at_predicted();
+  void corrector();
+
+  Case case_;
+  PluginContext context_;
+  Lattice lattice_;
+  std::unique_ptr<Kernel> kernel_;
+  std::unique_ptr<NeighbourSearch> search_;
+  std::unique_ptr<Boundary> boundary_;
+  std::unique_ptr<FreeSurfaceDetector> detector_;
+  std::vector<std::unique_ptr<Stabiliser>> stabilisers_;
+  std::vector<std::shared_ptr<BedShape>> shapes_;
+  std::vector<std::shared_ptr<SeabedMotion>> motions_;
+
+  Particles particles_;
+  std::vector<Vec2> body_origin_;   // initial position of each body particle (index = particle)
+  // scratch, sized once
+  std::vector<Vec2> r_star_, v_star_, accel_, built_at_, shift_;
+  std::vector<double> n_star_;
+  NeighbourList neighbours_;
+  double radius_ = 0;  // list radius r_e + skin
+  double dt_ = 0, dt_limit_ = 0, time_ = 0;
+  long steps_ = 0, builds_ = 0;
+  bool damping_ = false;  // settling phase
+};
+
+}  // namespace mpe
