@@ -3,6 +3,8 @@ include(Catch)
 file(GLOB MPE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(mpe_tests ${MPE_TEST_SOURCES})
 target_link_libraries(mpe_tests PRIVATE libmpe Catch2::Catch2WithMain)
+# test_output.cpp reads frames back with VTK's own reader.
+target_link_libraries(mpe_tests PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonCore)
 target_compile_definitions(mpe_tests PRIVATE
   MPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MPE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 # Physics tests run for seconds to minutes; ctest -j2 spreads them over the cores.

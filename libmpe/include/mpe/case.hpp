@@ -39,6 +39,7 @@ struct GaugeSpec {
 
 struct Case {
   std::string name = "case";
+  std::string base_dir = ".";  // relative data files (e.g. a tabulated motion) are read from here
 
   // physics
   double rho = 1000.0;             // kg/m^3

@@ -33,6 +33,8 @@ class GaugeTable {
  public:
   GaugeTable(const std::filesystem::path& file, const std::vector<std::string>& names);
   ~GaugeTable();
+  GaugeTable(const GaugeTable&) = delete;  // owns an open file
+  GaugeTable& operator=(const GaugeTable&) = delete;
   void add(double t, const std::vector<std::optional<double>>& values);
 
  private:

@@ -2,7 +2,7 @@
 // Name-to-factory registries for every plug-in concept (LAMMPS-style styles).
 //
 // A plug-in is one file under plugins/<concept>/ that ends with
-//   MPE_PLUGIN(SeabedMotion, oscillating, "X0 sin(omega t + phi)", {...params...},
+//   MPE_PLUGIN(SeabedMotion, oscillating, "X0 sin(omega t + phi)", {...param docs...},
 //              [](const Params& p, const PluginContext& c) { return ...; })
 // CMake scans plugin files for MPE_PLUGIN lines and generates the function
 // register_builtin_plugins(), which each registry calls on first use, so the
@@ -30,6 +30,7 @@ struct PluginContext {
   double gamma = 7;        // Tait exponent
   double sound_speed = 0;  // artificial speed of sound c (m/s)
   double dt = 0;           // time step (s), once chosen
+  std::string base_dir;    // directory of the case file, for relative data paths
 };
 
 struct ParamDoc {
@@ -105,7 +106,9 @@ class Registry {
 
 // Defines mpe_plugin_<Interface>_<name>(), which the generated
 // register_builtin_plugins() calls. Interface must be a class in namespace mpe.
-#define MPE_PLUGIN(Interface, name, summary, param_docs, factory)                        \
+// The variadic tail is the parameter docs ({{name, default, description}, ...})
+// followed by the factory, so that braces and lambdas may hold commas.
+#define MPE_PLUGIN(Interface, name, summary, ...)                                         \
   void mpe_plugin_##Interface##_##name() {                                                \
-    ::mpe::Registry<::mpe::Interface>::storage().add({#name, summary, param_docs, factory}); \
+    ::mpe::Registry<::mpe::Interface>::storage().add({#name, summary, __VA_ARGS__});      \
   }

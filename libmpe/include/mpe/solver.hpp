@@ -51,7 +51,7 @@ class Solver {
   void update_neighbours(std::span<const Vec2> positions);
   void move_bodies(double t_new);
   void predictor();
-  void pressure_at_predicted();
+  void pressure_at_predicted(bool evolve);
   void corrector();
 
   Case case_;
@@ -70,11 +70,13 @@ class Solver {
   // scratch, sized once
   std::vector<Vec2> r_star_, v_star_, accel_, built_at_, shift_;
   std::vector<double> n_star_;
+  std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
   NeighbourList neighbours_;
   double radius_ = 0;  // list radius r_e + skin
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
   long steps_ = 0, builds_ = 0;
   bool damping_ = false;  // settling phase
+  const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any
 };
 
 }  // namespace mpe

@@ -22,6 +22,13 @@ class Stabiliser {
                      std::span<const std::uint8_t> /*free_surface*/, double /*dt*/,
                      std::span<Vec2> /*displacement*/) const {}
   virtual bool shifts() const { return false; }
+  // Step 3: the number density that enters the EOS. A stabiliser that evolves
+  // it (continuity plus diffusion) updates n in place: on entry n holds the
+  // value of the previous step, the configuration is r* with velocity v*.
+  // Otherwise the EOS uses the summation n* of method.md §1.
+  virtual bool evolves_number_density() const { return false; }
+  virtual void evolve_number_density(const Configuration&, std::span<const Vec2> /*v_star*/,
+                                     double /*dt*/, std::span<double> /*n*/) const {}
 };
 
 }  // namespace mpe

@@ -1,0 +1,238 @@
+// mpe: the command line. Its arguments, exit statuses and output layout are a
+// contract other tools rely on:
+//   0 success, 1 the run failed, 2 bad case or bad argument, 130 stopped by a signal.
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mpe/case_file.hpp"
+#include "mpe/error.hpp"
+#include "mpe/runner.hpp"
+
+#ifndef MPE_VERSION
+#define MPE_VERSION "0.1.0"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Lock-free, so setting it from a signal handler is safe.
+std::atomic<bool> stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void on_signal(int) { stop_requested.store(true); }
+
+void install_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  // SA_RESETHAND: a second Ctrl-C kills at once if the clean stop hangs.
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+const char* usage =
+    "usage: mpe run CASE.toml [--out DIR] [--set key=value ...] [--threads N]\n"
+    "       mpe --version\n"
+    "       mpe --help\n"
+    "\n"
+    "  run CASE.toml      run the case to its end time\n"
+    "  --out DIR          output directory (default: out/<case file stem>)\n"
+    "  --set key=value    override a case key before validation, e.g.\n"
+    "                     --set time.end=1.5 --set body.0.motion.speed=0.7\n"
+    "                     (value in TOML syntax, bare words are strings; repeatable)\n"
+    "  --threads N        OpenMP threads (default: the OpenMP default)\n"
+    "\n"
+    "Writes DIR/particles_NNNNNN.vtp, DIR/particles.pvd, DIR/gauges.csv, DIR/run.json.\n"
+    "Ctrl-C or SIGTERM stops cleanly after the current step (exit status 130).\n"
+    "Exit status: 0 success, 1 run failed, 2 bad case or argument.\n";
+
+struct BadArgument {
+  std::string message;
+};
+
+struct Args {
+  fs::path case_file;
+  std::optional<fs::path> out;
+  std::vector<std::string> overrides;
+  int threads = 0;
+};
+
+int parse_threads(const std::string& s) {
+  std::size_t used = 0;
+  long n = -1;
+  try {
+    n = std::stol(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || s.empty() || n < 0 || n > 4096)
+    throw BadArgument{"--threads expects an integer in [0, 4096] (0: OpenMP default), got '" + s +
+                      "'"};
+  return static_cast<int>(n);
+}
+
+void check_override(const std::string& s) {
+  const auto eq = s.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw BadArgument{"--set expects key=value, got '" + s + "'"};
+}
+
+// args: everything after "run".
+Args parse_run(const std::vector<std::string>& args) {
+  Args a;
+  bool have_case = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    // "--opt=value" or "--opt value".
+    auto option_value = [&](std::string_view name) -> std::optional<std::string> {
+      const std::string eq = std::string(name) + "=";
+      if (arg.rfind(eq, 0) == 0) return arg.substr(eq.size());
+      if (arg != name) return std::nullopt;
+      if (i + 1 >= args.size()) throw BadArgument{std::string(name) + " expects a value"};
+      return args[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(usage, stdout);
+      std::exit(0);
+    } else if (auto v = option_value("--out")) {
+      if (v->empty()) throw BadArgument{"--out expects a directory"};
+      a.out = *v;
+    } else if (auto v = option_value("--threads")) {
+      a.threads = parse_threads(*v);
+    } else if (auto v = option_value("--set")) {
+      check_override(*v);
+      a.overrides.push_back(*v);
+      // "--set a=1 b=2": further key=value words belong to the same --set.
+      while (i + 1 < args.size() && args[i + 1].rfind("-", 0) != 0 &&
+             args[i + 1].find('=') != std::string::npos && have_case) {
+        a.overrides.push_back(args[++i]);
+      }
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      throw BadArgument{"unknown option '" + arg + "' (see mpe --help)"};
+    } else if (!have_case) {
+      a.case_file = arg;
+      have_case = true;
+    } else {
+      throw BadArgument{"unexpected argument '" + arg + "' (one case file per run)"};
+    }
+  }
+  if (!have_case) throw BadArgument{"missing case file (usage: mpe run CASE.toml ...)"};
+  return a;
+}
+
+std::string format_seconds(double s) {
+  char buf[32];
+  if (s < 100)
+    std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 6000)
+    std::snprintf(buf, sizeof buf, "%.0f min", s / 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  return buf;
+}
+
+int run(const Args& a) {
+  std::error_code ec;
+  if (!fs::is_regular_file(a.case_file, ec))
+    throw BadArgument{"case file '" + a.case_file.string() + "' not found"};
+  const mpe::Case c = mpe::load_case(a.case_file, a.overrides);
+
+  mpe::RunOptions options;
+  options.out_dir = a.out ? *a.out : fs::path("out") / a.case_file.stem();
+  options.threads = a.threads;
+  options.stop = &stop_requested;
+
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  bool line_open = false;
+  auto last_plain = std::chrono::steady_clock::now();
+  options.progress = [&](const mpe::Progress& p) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "t = %.3f/%.3f s  step %ld  %.1e particle-steps/s  ETA %s", p.time, p.t_end,
+                  p.step, p.particle_steps_per_second, format_seconds(p.eta_seconds).c_str());
+    if (tty) {
+      // \r plus trailing blanks: one line rewritten in place, no leftovers.
+      std::fprintf(stderr, "\r %-76s", buf);
+      std::fflush(stderr);
+      line_open = true;
+    } else {
+      // Logs and pipes: a plain line every ~10 s instead of a flood.
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_plain >= std::chrono::seconds(10)) {
+        last_plain = now;
+        std::fprintf(stderr, "%s\n", buf);
+      }
+    }
+  };
+  auto close_line = [&] {
+    if (line_open) std::fputc('\n', stderr);
+    line_open = false;
+  };
+
+  install_handlers();
+  mpe::RunSummary s;
+  try {
+    s = mpe::run_case(c, options);
+  } catch (...) {
+    close_line();
+    throw;
+  }
+  close_line();
+
+  std::printf(
+      "mpe: %s: %zu particles, %ld steps, dt = %.3g s, t = %.6g s, %.1f s wall, %.3g "
+      "us/particle-step (%d threads), output %s%s\n",
+      c.name.c_str(), s.particles, s.steps, s.dt, s.t_end, s.wall_seconds,
+      s.us_per_particle_step, s.threads, options.out_dir.string().c_str(),
+      s.stopped ? " (stopped early)" : "");
+  std::fflush(stdout);
+  return s.stopped ? 130 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    if (args.empty()) {
+      std::fputs(usage, stderr);
+      return 2;
+    }
+    if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+      std::fputs(usage, stdout);
+      return 0;
+    }
+    if (args[0] == "--version") {
+      std::printf("mpe %s\n", MPE_VERSION);
+      return 0;
+    }
+    if (args[0] != "run")
+      throw BadArgument{"unknown command '" + args[0] + "' (see mpe --help)"};
+    return run(parse_run({args.begin() + 1, args.end()}));
+  } catch (const BadArgument& e) {
+    std::fprintf(stderr, "mpe: error: %s\n", e.message.c_str());
+    return 2;
+  } catch (const mpe::CaseError& e) {
+    std::fprintf(stderr, "mpe: error: %s\n", e.what());
+    return 2;
+  } catch (const mpe::RunError& e) {
+    std::fprintf(stderr, "mpe: error: run failed: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mpe: error: %s\n", e.what());
+    return 1;
+  }
+}

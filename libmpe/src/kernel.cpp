@@ -1,0 +1,28 @@
+#include "mpe/kernel.hpp"
+
+#include <cmath>
+
+namespace mpe {
+
+Lattice lattice_constants(const Kernel& kernel, double l0) {
+  Lattice L;
+  L.l0 = l0;
+  const int m = static_cast<int>(std::ceil(kernel.re() / l0)) + 1;
+  double sum_w = 0, sum_r2w = 0, sum_rw = 0;
+  for (int i = -m; i <= m; ++i)
+    for (int j = -m; j <= m; ++j) {
+      if (i == 0 && j == 0) continue;
+      const double r = l0 * std::hypot(i, j);
+      if (r >= kernel.re()) continue;
+      const double w = kernel.w(r);
+      sum_w += w;
+      sum_r2w += r * r * w;
+      sum_rw += r * w;
+    }
+  L.n0 = sum_w;
+  L.lambda = sum_r2w / sum_w;
+  L.m0 = sum_rw;
+  return L;
+}
+
+}  // namespace mpe

@@ -1,0 +1,238 @@
+#include "mpe/output.hpp"
+
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIdTypeArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkStringArray.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <system_error>
+
+#include "mpe/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mpe {
+
+const std::vector<std::string>& output_fields() {
+  static const std::vector<std::string> known{"velocity", "pressure", "number_density", "kind",
+                                              "free_surface"};
+  return known;
+}
+
+namespace {
+
+std::string known_list() {
+  std::string s;
+  for (const auto& f : output_fields()) s += (s.empty() ? "" : ", ") + f;
+  return s;
+}
+
+std::string frame_name(std::size_t frame) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "particles_%06zu.vtp", frame);
+  return buf;
+}
+
+// Writes `text` to `file` through a temporary in the same directory and a
+// rename, so a reader (or a crash) never sees a half-written file.
+void write_atomically(const fs::path& file, const std::string& text) {
+  fs::path tmp = file;
+  tmp += ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw RunError("cannot write '" + tmp.string() + "'");
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) throw RunError("cannot write '" + tmp.string() + "'");
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) throw RunError("cannot rename '" + tmp.string() + "' to '" + file.string() + "': " +
+                         ec.message());
+}
+
+}  // namespace
+
+VtkSeries::VtkSeries(fs::path dir, std::vector<std::string> fields)
+    : dir_(std::move(dir)) {
+  // Validate before touching the disk: a bad case writes nothing.
+  for (const auto& f : fields) {
+    const auto& known = output_fields();
+    if (std::find(known.begin(), known.end(), f) == known.end())
+      throw CaseError("unknown output field '" + f + "' (known: " + known_list() + ")");
+    if (std::find(fields_.begin(), fields_.end(), f) == fields_.end()) fields_.push_back(f);
+  }
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw RunError("cannot create output directory '" + dir_.string() + "': " + ec.message());
+}
+
+void VtkSeries::write(const Particles& p, double time) {
+  const vtkIdType n = static_cast<vtkIdType>(p.size());
+
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  for (vtkIdType i = 0; i < n; ++i)
+    points->SetPoint(i, p.position[i].x(), p.position[i].y(), 0.0);
+
+  // One vertex cell per point: without cells ParaView draws nothing.
+  vtkNew<vtkIdTypeArray> connectivity;
+  connectivity->SetNumberOfValues(n);
+  for (vtkIdType i = 0; i < n; ++i) connectivity->SetValue(i, i);
+  vtkNew<vtkCellArray> verts;
+  verts->SetData(1, connectivity);
+
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(points);
+  poly->SetVerts(verts);
+
+  // ParaView reads TimeValue from field data when a frame is opened alone.
+  vtkNew<vtkDoubleArray> time_value;
+  time_value->SetName("TimeValue");
+  time_value->InsertNextValue(time);
+  poly->GetFieldData()->AddArray(time_value);
+
+  vtkPointData* pd = poly->GetPointData();
+  for (const auto& f : fields_) {
+    if (f == "velocity") {
+      vtkNew<vtkDoubleArray> a;
+      a->SetName("velocity");
+      a->SetNumberOfComponents(3);
+      a->SetNumberOfTuples(n);
+      for (vtkIdType i = 0; i < n; ++i) {
+        const double v[3] = {p.velocity[i].x(), p.velocity[i].y(), 0.0};
+        a->SetTypedTuple(i, v);
+      }
+      pd->AddArray(a);
+    } else if (f == "pressure" || f == "number_density") {
+      const std::vector<double>& src = f == "pressure" ? p.pressure : p.number_density;
+      vtkNew<vtkDoubleArray> a;
+      a->SetName(f.c_str());
+      a->SetNumberOfValues(n);
+      for (vtkIdType i = 0; i < n; ++i) a->SetValue(i, src[i]);
+      pd->AddArray(a);
+    } else if (f == "kind") {
+      vtkNew<vtkUnsignedCharArray> a;
+      a->SetName("kind");
+      a->SetNumberOfValues(n);
+      for (vtkIdType i = 0; i < n; ++i) a->SetValue(i, static_cast<unsigned char>(p.kind[i]));
+      pd->AddArray(a);
+      // The code -> name table travels with the data: kind_names[code].
+      vtkNew<vtkStringArray> names;
+      names->SetName("kind_names");
+      for (Kind k : {Kind::fluid, Kind::wall, Kind::dummy, Kind::msd})
+        names->InsertNextValue(kind_name(k));
+      poly->GetFieldData()->AddArray(names);
+    } else {  // free_surface
+      vtkNew<vtkUnsignedCharArray> a;
+      a->SetName("free_surface");
+      a->SetNumberOfValues(n);
+      for (vtkIdType i = 0; i < n; ++i) a->SetValue(i, p.free_surface[i]);
+      pd->AddArray(a);
+    }
+  }
+
+  const std::string name = frame_name(times_.size());
+  const fs::path file = dir_ / name;
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(poly);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();  // raw binary: a third smaller than base64
+  writer->SetCompressorTypeToZLib();
+  writer->SetHeaderTypeToUInt64();  // large frames overflow 32-bit block sizes
+  if (writer->Write() != 1) throw RunError("cannot write VTK frame '" + file.string() + "'");
+
+  // Only a complete frame enters the collection.
+  times_.push_back(time);
+  files_.push_back(name);
+  write_collection();
+}
+
+void VtkSeries::write_collection() const {
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      "  <Collection>\n";
+  char buf[64];
+  for (std::size_t i = 0; i < times_.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.12g", times_[i]);
+    // Relative file names keep the output directory relocatable.
+    xml += "    <DataSet timestep=\"" + std::string(buf) + "\" group=\"\" part=\"0\" file=\"" +
+           files_[i] + "\"/>\n";
+  }
+  xml += "  </Collection>\n</VTKFile>\n";
+  write_atomically(dir_ / "particles.pvd", xml);
+}
+
+// ---------------------------------------------------------------------------
+
+struct GaugeTable::Impl {
+  std::FILE* file = nullptr;
+  std::size_t columns = 0;
+  std::string path;
+};
+
+namespace {
+// CSV cell text for a gauge name: quoted only when it has to be.
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+}  // namespace
+
+GaugeTable::GaugeTable(const fs::path& file, const std::vector<std::string>& names)
+    : impl_(new Impl) {
+  impl_->columns = names.size();
+  impl_->path = file.string();
+  impl_->file = std::fopen(file.c_str(), "w");
+  if (!impl_->file) {
+    delete impl_;
+    throw RunError("cannot write gauge table '" + file.string() + "'");
+  }
+  std::string header = "t";
+  for (const auto& n : names) {
+    header += ',';  // (separate appends dodge a GCC 12 -Wrestrict false positive)
+    header += csv_cell(n);
+  }
+  std::fprintf(impl_->file, "%s\n", header.c_str());
+  std::fflush(impl_->file);
+}
+
+GaugeTable::~GaugeTable() {
+  if (impl_->file) std::fclose(impl_->file);
+  delete impl_;
+}
+
+void GaugeTable::add(double t, const std::vector<std::optional<double>>& values) {
+  if (values.size() != impl_->columns)
+    throw std::invalid_argument("gauge table '" + impl_->path + "': " +
+                                std::to_string(values.size()) + " values for " +
+                                std::to_string(impl_->columns) + " gauges");
+  std::FILE* f = impl_->file;
+  std::fprintf(f, "%.9g", t);
+  for (const auto& v : values) {
+    // Empty cell = no valid reading; a non-finite value is no reading either.
+    if (v && std::isfinite(*v))
+      std::fprintf(f, ",%.9g", *v);
+    else
+      std::fputc(',', f);
+  }
+  std::fputc('\n', f);
+  // Flushed per row so an interrupted run keeps every sample taken.
+  if (std::fflush(f) != 0 || std::ferror(f))
+    throw RunError("cannot write gauge table '" + impl_->path + "'");
+}
+
+}  // namespace mpe

@@ -1,0 +1,70 @@
+// Particle shifting (Xu et al. 2009; Lind et al. 2012 Fickian form), after the
+// corrector: dr_i = -D grad C_i with grad C_i = (d / n0) sum_j (r_ji / r^2) w,
+// D = coefficient l0^2 (per step), capped at max_shift l0. Near the free surface
+// (n_i < surface_ratio n0, or flagged) only the component along the surface
+// is kept, so the surface does not diffuse outward.
+#include <algorithm>
+#include <cmath>
+
+#include "mpe/registry.hpp"
+#include "mpe/stabiliser.hpp"
+
+namespace mpe {
+namespace {
+
+class Shifting final : public Stabiliser {
+ public:
+  Shifting(double coefficient, double max_shift, double surface_ratio)
+      : coefficient_(coefficient), max_shift_(max_shift), surface_ratio_(surface_ratio) {}
+
+  bool shifts() const override { return true; }
+  void shift(const Configuration& conf, std::span<const Vec2>, std::span<const std::uint8_t> surface,
+             double, std::span<Vec2> dr) const override {
+    const long n = static_cast<long>(conf.position.size());
+    const double re = conf.kernel.re(), l0 = conf.lattice.l0;
+    const double D = coefficient_ * l0 * l0, cap = max_shift_ * l0;
+    const auto& r = conf.position;
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      if (conf.kind[i] != Kind::fluid) continue;
+      Vec2 grad = Vec2::Zero();
+      double nd = 0;
+      for (int j : conf.neighbours.of(i)) {
+        const Vec2 rji = r[j] - r[i];
+        const double d2 = rji.squaredNorm();
+        if (d2 >= re * re) continue;
+        const double w = conf.kernel.w(std::sqrt(d2));
+        grad += w / d2 * rji;
+        nd += w;
+      }
+      grad *= 2.0 / conf.lattice.n0;
+      Vec2 s = -D * grad;
+      if (surface[i] || nd < surface_ratio_ * conf.lattice.n0) {
+        const double g = grad.norm();
+        if (g > 0) {
+          const Vec2 normal = grad / g;  // points into the fluid
+          s -= s.dot(normal) * normal;
+        }
+      }
+      const double len = s.norm();
+      if (len > cap) s *= cap / len;
+      dr[i] = s;
+    }
+  }
+
+ private:
+  double coefficient_, max_shift_, surface_ratio_;
+};
+
+}  // namespace
+}  // namespace mpe
+
+MPE_PLUGIN(Stabiliser, shifting, "particle shifting against concentration gradients",
+           {{"coefficient", "0.01", "D / l0^2 per step (0..1)"},
+            {"max_shift", "0.05", "cap on a step's shift, in l0 (0..0.5)"},
+            {"surface_ratio", "0.99", "n/n0 below which only tangential shifts are kept"}},
+           [](const mpe::Params& p, const mpe::PluginContext&) {
+             return std::make_unique<mpe::Shifting>(p.number("coefficient", 0.01, 0.0, 1.0),
+                                                    p.number("max_shift", 0.05, 0.0, 0.5),
+                                                    p.number("surface_ratio", 0.99, 0.5, 1.2));
+           })

@@ -1,0 +1,137 @@
+// Wave gauges (method.md §9): linear interpolation between the highest surface
+// fluid particles on each side, and no reading rather than an invented one.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "mpe/gauge.hpp"
+
+namespace {
+
+constexpr double l0 = 0.002;
+constexpr double x0 = 0.1;
+
+double surface(double x) { return 0.04 + 0.1 * (x - x0); }
+
+// Surface particles on the sloping line y = 0.04 + 0.1 (x - x0) at x0 + k l0,
+// k in [0, n), with a column of interior fluid under each one.
+mpe::Particles sloping_surface(int n = 20) {
+  mpe::Particles p;
+  for (int k = 0; k < n; ++k) {
+    const double x = x0 + k * l0;
+    for (int layer = 3; layer >= 1; --layer) p.add({x, surface(x) - layer * l0}, mpe::Kind::fluid);
+    p.add({x, surface(x)}, mpe::Kind::fluid);
+    p.free_surface.back() = 1;
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("gauge interpolates between the highest surface particles", "[gauge]") {
+  const mpe::Particles p = sloping_surface();
+  // Between particles 5 and 6; the window 2 l0 holds 4, 5 (left) and 6, 7
+  // (right), the highest being 5 and 7, both on the line.
+  for (double offset : {5.3, 5.5, 8.01, 12.99}) {
+    const double xg = x0 + offset * l0;
+    mpe::WaveGauge g("g", xg, l0);
+    const auto y = g.level(p);
+    REQUIRE(y.has_value());
+    CHECK(std::abs(*y - surface(xg)) < 1e-12);
+  }
+}
+
+TEST_CASE("gauge on a particle counts it on the left side", "[gauge]") {
+  mpe::Particles p;
+  p.add({1.0, 0.05}, mpe::Kind::fluid);
+  p.add({1.0 + l0, 0.07}, mpe::Kind::fluid);
+  p.free_surface.assign(2, 1);
+  mpe::WaveGauge g("g", 1.0, l0);
+  const auto y = g.level(p);
+  REQUIRE(y.has_value());
+  CHECK(std::abs(*y - 0.05) < 1e-12);
+}
+
+TEST_CASE("gauge uses the highest particle on each side, not the nearest", "[gauge]") {
+  mpe::Particles p;
+  // Left: a nearer low particle and a farther high one; right likewise.
+  p.add({1.0 - 0.5 * l0, 0.040}, mpe::Kind::fluid);
+  p.add({1.0 - 1.5 * l0, 0.046}, mpe::Kind::fluid);
+  p.add({1.0 + 0.5 * l0, 0.041}, mpe::Kind::fluid);
+  p.add({1.0 + 1.5 * l0, 0.050}, mpe::Kind::fluid);
+  p.free_surface.assign(4, 1);
+  mpe::WaveGauge g("g", 1.0, l0);
+  const auto y = g.level(p);
+  REQUIRE(y.has_value());
+  // Line through (1 - 1.5 l0, 0.046) and (1 + 1.5 l0, 0.050): midpoint.
+  CHECK(std::abs(*y - 0.048) < 1e-12);
+}
+
+TEST_CASE("gauge elevation is measured from its reference", "[gauge]") {
+  const mpe::Particles p = sloping_surface();
+  const double xg = x0 + 7.25 * l0;
+  mpe::WaveGauge g("probe", xg, l0);
+  CHECK(g.name() == "probe");
+  CHECK(g.x() == xg);
+  CHECK(g.reference() == 0.0);
+  g.set_reference(0.04);
+  CHECK(g.reference() == 0.04);
+  const auto eta = g.elevation(p);
+  REQUIRE(eta.has_value());
+  CHECK(std::abs(*eta - (surface(xg) - 0.04)) < 1e-12);
+  CHECK(std::abs(*eta - 0.1 * 7.25 * l0) < 1e-12);
+}
+
+TEST_CASE("gauge gives no reading when one side is missing", "[gauge]") {
+  const mpe::Particles p = sloping_surface(20);
+  const double last = x0 + 19 * l0;
+  // Right of the last particle: only a left side.
+  mpe::WaveGauge right_missing("r", last + 0.5 * l0, l0);
+  CHECK_FALSE(right_missing.level(p).has_value());
+  CHECK_FALSE(right_missing.elevation(p).has_value());
+  // Left of the first particle: only a right side.
+  mpe::WaveGauge left_missing("l", x0 - 0.5 * l0, l0);
+  CHECK_FALSE(left_missing.level(p).has_value());
+  // A gap in the surface wider than the window on one side.
+  mpe::Particles gap;
+  gap.add({1.0 - 0.5 * l0, 0.04}, mpe::Kind::fluid);
+  gap.add({1.0 + 2.5 * l0, 0.04}, mpe::Kind::fluid);
+  gap.free_surface.assign(2, 1);
+  CHECK_FALSE(mpe::WaveGauge("g", 1.0, l0).level(gap).has_value());
+}
+
+TEST_CASE("gauge gives no reading with no surface particle within 2 l0", "[gauge]") {
+  const mpe::Particles p = sloping_surface(20);
+  CHECK_FALSE(mpe::WaveGauge("far", x0 + 40 * l0, l0).level(p).has_value());
+  CHECK_FALSE(mpe::WaveGauge("far", x0 - 10 * l0, l0).level(p).has_value());
+  CHECK_FALSE(mpe::WaveGauge("empty", 1.0, l0).level(mpe::Particles{}).has_value());
+}
+
+TEST_CASE("gauge ignores non-surface and non-fluid particles", "[gauge]") {
+  mpe::Particles p = sloping_surface();
+  const double xg = x0 + 6.4 * l0;
+  const double expected = *mpe::WaveGauge("g", xg, l0).level(p);
+  // Higher than the surface but not on it: interior fluid (splash), and
+  // boundary particles flagged as surface by the detector.
+  p.add({xg - 0.3 * l0, 1.0}, mpe::Kind::fluid);
+  p.add({xg + 0.3 * l0, 1.0}, mpe::Kind::fluid);
+  for (mpe::Kind k : {mpe::Kind::wall, mpe::Kind::dummy, mpe::Kind::msd}) {
+    p.add({xg - 0.2 * l0, 2.0}, k);
+    p.free_surface.back() = 1;
+    p.add({xg + 0.2 * l0, 2.0}, k);
+    p.free_surface.back() = 1;
+  }
+  const auto y = mpe::WaveGauge("g", xg, l0).level(p);
+  REQUIRE(y.has_value());
+  CHECK(*y == expected);
+  CHECK(std::abs(*y - surface(xg)) < 1e-12);
+
+  // Only non-surface fluid and surface-flagged walls near a gauge: no reading.
+  mpe::Particles q;
+  q.add({1.0 - l0, 0.04}, mpe::Kind::fluid);
+  q.add({1.0 + l0, 0.04}, mpe::Kind::fluid);
+  q.add({1.0 - l0, 0.05}, mpe::Kind::wall);
+  q.add({1.0 + l0, 0.05}, mpe::Kind::msd);
+  q.free_surface = {0, 0, 1, 1};
+  CHECK_FALSE(mpe::WaveGauge("g", 1.0, l0).level(q).has_value());
+}
