@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# Programs land in build/bin (the mpe command, the test runner).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 option(MPE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(MPE_BUILD_CLI "Build the mpe command-line program" ON)
 

@@ -21,6 +21,7 @@ target_compile_options(libmpe PRIVATE -Wall -Wextra)
 if(MPE_BUILD_CLI)
   add_executable(mpe app/main.cpp)
   target_link_libraries(mpe PRIVATE libmpe)
+  target_compile_definitions(mpe PRIVATE MPE_VERSION="${PROJECT_VERSION}")
   install(TARGETS mpe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

@@ -9,3 +9,9 @@ target_compile_definitions(mpe_tests PRIVATE
   MPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MPE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 # Physics tests run for seconds to minutes; ctest -j2 spreads them over the cores.
 catch_discover_tests(mpe_tests PROPERTIES TIMEOUT 900)
+
+# A project outside this tree finds the installed package and links mpe::mpe.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

@@ -39,7 +39,7 @@
 //
 //   [kernel]        type = "third_order"            (+ plug-in keys)
 //   [neighbours]    type = "kdtree", skin = 0.4     skin: list skin / l0, [0, 2]
-//   [boundary]      type = "wall_particles"         (+ plug-in keys)
+//   [boundary]      type = "extrapolated"           (+ plug-in keys)
 //   [free_surface]  type = "two_criterion"          (+ plug-in keys)
 //   [stabiliser]    type = "artificial_viscosity"   (+ plug-in keys); or
 //   [[stabiliser]]  one table per stabiliser to combine several (stabiliser = []: none)
@@ -538,7 +538,9 @@ Case load_case(const std::filesystem::path& file, const std::vector<std::string>
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw CaseError("cannot read case file '" + file.string() + "'");
-  return parse_impl(text.str(), overrides, file.string(), file.stem().string());
+  Case c = parse_impl(text.str(), overrides, file.string(), file.stem().string());
+  c.base_dir = file.parent_path().empty() ? "." : file.parent_path().string();
+  return c;
 }
 
 }  // namespace mpe

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mpe/bed_shape.hpp"
+#include "mpe/operators.hpp"
 #include "mpe/seabed_motion.hpp"
 
 namespace mpe {
@@ -23,11 +24,6 @@ std::string fmt(double x) {
   return s.str();
 }
 
-// Tait equation of state (method.md §3), negative pressure clipped to 0.
-inline double tait(double n, double n0, double rho, double c, double gamma) {
-  const double p = rho * c * c / gamma * (std::pow(n / n0, gamma) - 1.0);
-  return p > 0 ? p : 0.0;
-}
 
 }  // namespace
 
@@ -140,15 +136,16 @@ void Solver::build_scene() {
   const double l0 = case_.l0;
   const int pressure_layers = boundary_->pressure_layers();
   const int layers = pressure_layers + boundary_->dummy_layers();
-  auto node = [l0](double v) { return static_cast<long>(std::floor(v / l0)); };
-
-  // Lattice nodes at ((i + 1/2) l0, (j + 1/2) l0) whose centre lies in a rectangle.
+  // Lattice nodes at ((i + 1/2) l0, (j + 1/2) l0); a rectangle holds the nodes
+  // whose centre lies strictly inside it, from node lo(x0) to node hi(x1).
+  auto lo = [l0](double v) { return static_cast<long>(std::floor(v / l0 - 0.5)) + 1; };
+  auto hi = [l0](double v) { return static_cast<long>(std::ceil(v / l0 - 0.5)) - 1; };
   long i0 = LONG_MAX, i1 = LONG_MIN, j0 = LONG_MAX, j1 = LONG_MIN;
   auto extend = [&](const Rect& r) {
-    i0 = std::min(i0, node(r.x0));
-    i1 = std::max(i1, node(r.x1));
-    j0 = std::min(j0, node(r.y0));
-    j1 = std::max(j1, node(r.y1));
+    i0 = std::min(i0, lo(r.x0));
+    i1 = std::max(i1, hi(r.x1));
+    j0 = std::min(j0, lo(r.y0));
+    j1 = std::max(j1, hi(r.y1));
   };
   for (const auto& r : case_.fluid) extend(r);
   for (const auto& r : case_.walls) extend(r);
@@ -160,11 +157,11 @@ void Solver::build_scene() {
   };
   std::vector<std::uint8_t> solid(nx * ny, 0);
   for (const auto& r : case_.walls)
-    for (long i = std::max(i0, node(r.x0)); i <= std::min(i1, node(r.x1)); ++i)
-      for (long j = std::max(j0, node(r.y0)); j <= std::min(j1, node(r.y1)); ++j)
+    for (long i = std::max(i0, lo(r.x0)); i <= std::min(i1, hi(r.x1)); ++i)
+      for (long j = std::max(j0, lo(r.y0)); j <= std::min(j1, hi(r.y1)); ++j)
         if (covers(r, i, j)) solid[(i - i0) * ny + (j - j0)] = 1;
 
-  // Chebyshev distance of each solid node to open space inside the scene
+  // Chebyshev distance of each solid node to open space inside the scene's box
   // (8-neighbour breadth-first search): 1..P pressure layers, then dummies.
   std::vector<int> depth(nx * ny, 0);
   std::vector<long> front, next;
@@ -223,8 +220,8 @@ void Solver::build_scene() {
   // Fluid first (contiguous), then walls, then bodies.
   std::vector<std::uint8_t> is_fluid(nx * ny, 0);
   for (const auto& r : case_.fluid)
-    for (long i = std::max(i0, node(r.x0)); i <= std::min(i1, node(r.x1)); ++i)
-      for (long j = std::max(j0, node(r.y0)); j <= std::min(j1, node(r.y1)); ++j)
+    for (long i = std::max(i0, lo(r.x0)); i <= std::min(i1, hi(r.x1)); ++i)
+      for (long j = std::max(j0, lo(r.y0)); j <= std::min(j1, hi(r.y1)); ++j)
         if (covers(r, i, j) && !solid[(i - i0) * ny + (j - j0)]) is_fluid[(i - i0) * ny + (j - j0)] = 1;
   for (long i = 0; i < nx; ++i)
     for (long j = 0; j < ny; ++j)
@@ -248,8 +245,8 @@ void Solver::build_scene() {
 }
 
 // Compress each water column to the hydrostatic state of the EOS (method.md §3):
-// row pressures follow from the weight above (mass is exact), row spacings
-// from n / n0 = (1 + gamma p / (rho c^2))^(1/gamma).
+// row pressures follow from the weight of the rows above, row spacings from
+// n / n0 = (1 + gamma p / (rho c^2))^(1/gamma).
 void Solver::precompress() {
   const double l0 = case_.l0, c = context_.sound_speed;
   std::map<long, std::vector<std::size_t>> columns;
@@ -268,7 +265,9 @@ void Solver::precompress() {
         ++end;
       double y = particles_.position[ids[start]].y() - 0.5 * l0;  // cell bottom
       for (std::size_t k = start; k < end; ++k) {
-        const double above = static_cast<double>(end - 1 - k) + 0.5;
+        // Rows above, not counting this one: the surface row carries p = 0
+        // in the method (§6), and the column's equilibrium starts from there.
+        const double above = static_cast<double>(end - 1 - k);
         const double p = case_.rho * case_.g * above * l0;
         const double ratio = std::pow(1.0 + case_.gamma * p / (case_.rho * c * c), 1.0 / case_.gamma);
         const double cell = l0 / ratio;
@@ -408,12 +407,17 @@ void Solver::pressure_at_predicted(bool evolve) {
   if (evolver_ && evolve) evolver_->evolve_number_density(conf, v_star_, dt_, n_eos);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i)
-    p[i] = carries_pressure(particles_.kind[i]) ? tait(n_eos[i], lattice_.n0, case_.rho, c, case_.gamma)
+    p[i] = carries_pressure(particles_.kind[i]) ? tait_pressure(n_eos[i], lattice_.n0, case_.rho, c, case_.gamma)
                                                 : 0.0;
   detector_->detect(conf, particles_.free_surface);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i)
-    if (particles_.free_surface[i]) p[i] = 0.0;
+    if (particles_.free_surface[i]) {
+      p[i] = 0.0;
+      // An evolved n must agree with p = 0, or a particle that leaves the
+      // surface brings back whatever compression it drifted to there.
+      if (evolver_ && particles_.kind[i] == Kind::fluid) n_eos[i] = std::min(n_eos[i], lattice_.n0);
+    }
   boundary_->wall_pressure(conf, Vec2(0.0, -case_.g), case_.rho, p);
 }
 
@@ -421,41 +425,16 @@ void Solver::pressure_at_predicted(bool evolve) {
 // 5. r^{k+1} = r^k + dt v^{k+1}.
 void Solver::corrector() {
   const long n = static_cast<long>(particles_.size());
-  const double re = context_.re;
-  const double scale = kDim / lattice_.n0;
   const Kernel& kernel = *kernel_;
   const auto& p = particles_.pressure;
   auto& r = particles_.position;
   auto& v = particles_.velocity;
+  const Configuration at_star{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_};
   int bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;
-    double p_hat = p[i];
-    int count = 0;
-    for (int j : neighbours_.of(i)) {
-      if (!carries_pressure(particles_.kind[j])) continue;
-      const double d2 = (r_star_[j] - r_star_[i]).squaredNorm();
-      if (d2 >= re * re) continue;
-      p_hat = std::min(p_hat, p[j]);
-      ++count;
-    }
-    Vec2 sum = Vec2::Zero();
-    Mat2 D = Mat2::Zero();
-    for (int j : neighbours_.of(i)) {
-      if (!carries_pressure(particles_.kind[j])) continue;
-      const Vec2 rji = r_star_[j] - r_star_[i];
-      const double d2 = rji.squaredNorm();
-      if (d2 >= re * re) continue;
-      const double w = kernel.w(std::sqrt(d2));
-      sum += (p[j] - p_hat) / d2 * w * rji;
-      D += w / d2 * (rji * rji.transpose());
-    }
-    D *= scale;
-    Vec2 grad = scale * sum;
-    const double det = D(0, 0) * D(1, 1) - D(0, 1) * D(1, 0);
-    if (count >= 4 && det >= 0.01)  // else the standard MPS gradient (D^-1 := I)
-      grad = Vec2(D(1, 1) * grad.x() - D(0, 1) * grad.y(), D(0, 0) * grad.y() - D(1, 0) * grad.x()) / det;
+    const Vec2 grad = pressure_gradient(at_star, p, i).gradient;
     v[i] = v_star_[i] - dt_ / case_.rho * grad;
     r[i] = r[i] + dt_ * v[i];
     if (!std::isfinite(r[i].x()) || !std::isfinite(r[i].y()) || !std::isfinite(v[i].squaredNorm())) ++bad;

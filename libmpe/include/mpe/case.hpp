@@ -59,7 +59,7 @@ struct Case {
   // numerics
   PluginSpec kernel{"third_order", Params("kernel")};
   PluginSpec neighbours{"kdtree", Params("neighbours")};
-  PluginSpec boundary{"wall_particles", Params("boundary")};
+  PluginSpec boundary{"extrapolated", Params("boundary")};
   PluginSpec free_surface{"two_criterion", Params("free_surface")};
   std::vector<PluginSpec> stabilisers{{"artificial_viscosity", Params("stabiliser")}};
   double dt = 0;                   // s; 0 chooses it from the Courant limits

@@ -1,0 +1,61 @@
+#pragma once
+// The particle operators of method.md §2-§4, shared by the solver and tests.
+#include <cmath>
+#include <span>
+
+#include "mpe/free_surface.hpp"
+
+namespace mpe {
+
+// Tait equation of state (method.md §3), negative pressure clipped to 0 (Pa).
+inline double tait_pressure(double n, double n0, double rho, double c, double gamma) {
+  const double p = rho * c * c / gamma * (std::pow(n / n0, gamma) - 1.0);
+  return p > 0 ? p : 0.0;
+}
+
+// Minimum-pressure gradient with correction matrix (method.md §4) at particle i:
+// (d / n0) D_i^-1 sum_j [(p_j - p_hat_i) / r^2] r_ji w, over fluid, wall and msd
+// neighbours; D_i^-1 := I when det D_i < 0.01 or fewer than 4 neighbours.
+struct PressureGradient {
+  Vec2 gradient = Vec2::Zero();  // Pa/m
+  Mat2 correction_matrix = Mat2::Zero();
+  bool corrected = false;        // D_i^-1 applied (else the fallback)
+};
+
+inline PressureGradient pressure_gradient(const Configuration& c, std::span<const double> p,
+                                          std::size_t i) {
+  constexpr int d = 2;
+  const double re2 = c.kernel.re() * c.kernel.re();
+  double p_hat = p[i];
+  int count = 0;
+  for (int j : c.neighbours.of(i)) {
+    if (!carries_pressure(c.kind[j]) || (c.position[j] - c.position[i]).squaredNorm() >= re2) continue;
+    p_hat = std::min(p_hat, p[j]);
+    ++count;
+  }
+  Vec2 sum = Vec2::Zero();
+  Mat2 D = Mat2::Zero();
+  for (int j : c.neighbours.of(i)) {
+    if (!carries_pressure(c.kind[j])) continue;
+    const Vec2 rji = c.position[j] - c.position[i];
+    const double r2 = rji.squaredNorm();
+    if (r2 >= re2) continue;
+    const double w = c.kernel.w(std::sqrt(r2));
+    sum += (p[j] - p_hat) / r2 * w * rji;
+    D += w / r2 * (rji * rji.transpose());
+  }
+  const double scale = d / c.lattice.n0;
+  PressureGradient out;
+  out.correction_matrix = scale * D;
+  out.gradient = scale * sum;
+  const Mat2& M = out.correction_matrix;
+  const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+  if (count >= 4 && det >= 0.01) {
+    out.gradient = Vec2(M(1, 1) * out.gradient.x() - M(0, 1) * out.gradient.y(),
+                        M(0, 0) * out.gradient.y() - M(1, 0) * out.gradient.x()) / det;
+    out.corrected = true;
+  }
+  return out;
+}
+
+}  // namespace mpe

@@ -1,0 +1,139 @@
+// Kernel values, the lattice constants of method.md §1, EOS, the corrected
+// pressure gradient (§4) and the plug-in registries.
+#include <catch2/catch.hpp>
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "mpe/boundary.hpp"
+#include "mpe/kernel.hpp"
+#include "mpe/neighbour_search.hpp"
+#include "mpe/operators.hpp"
+#include "mpe/registry.hpp"
+#include "mpe/seabed_motion.hpp"
+#include "mpe/bed_shape.hpp"
+#include "mpe/stabiliser.hpp"
+
+using namespace mpe;
+
+namespace {
+std::unique_ptr<Kernel> make_kernel(const std::string& name, double re) {
+  PluginContext c;
+  c.l0 = 1.0;
+  c.re = re;
+  return Registry<Kernel>::instance().create(name, Params("kernel"), c);
+}
+}  // namespace
+
+TEST_CASE("third-order kernel values", "[kernel]") {
+  auto k = make_kernel("third_order", 3.1);
+  CHECK(k->w(0.0) == Approx(1.0));
+  CHECK(k->w(1.55) == Approx(0.125));
+  CHECK(k->w(3.1) == 0.0);
+  CHECK(k->w(4.0) == 0.0);
+  auto c = make_kernel("classic", 3.1);
+  CHECK(c->w(1.0) == Approx(2.1));
+  CHECK(c->w(3.1) == 0.0);
+}
+
+TEST_CASE("lattice constants n0 and lambda match method.md to 1e-5", "[kernel]") {
+  struct Row { double re, n0, lambda; };
+  for (Row row : {Row{2.1, 0.71462, 1.19675}, Row{3.1, 2.24141, 1.84408}, Row{4.0, 4.19830, 2.73446}}) {
+    auto k = make_kernel("third_order", row.re);
+    const Lattice L = lattice_constants(*k, 1.0);
+    CHECK(L.n0 == Approx(row.n0).margin(1e-5));
+    CHECK(L.lambda == Approx(row.lambda).margin(1e-5));
+    // Scaling l0 scales lambda by l0^2 and leaves n0 alone.
+    auto k2 = make_kernel("third_order", row.re * 0.002);
+    const Lattice L2 = lattice_constants(*k2, 0.002);
+    CHECK(L2.n0 == Approx(L.n0).epsilon(1e-12));
+    CHECK(L2.lambda / (0.002 * 0.002) == Approx(L.lambda).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("Tait equation of state", "[operators]") {
+  const double rho = 1000, c = 3.0, gamma = 7, n0 = 2.24141;
+  CHECK(tait_pressure(n0, n0, rho, c, gamma) == 0.0);
+  CHECK(tait_pressure(1.01 * n0, n0, rho, c, gamma) == Approx(rho * c * c / 7 * (std::pow(1.01, 7) - 1)));
+  CHECK(tait_pressure(0.96 * n0, n0, rho, c, gamma) == 0.0);  // negative pressure clipped
+  // Small compressions follow p = rho c^2 (n/n0 - 1).
+  CHECK(tait_pressure(1.0001 * n0, n0, rho, c, gamma) == Approx(rho * c * c * 1e-4).epsilon(1e-3));
+}
+
+namespace {
+// A square patch of lattice particles, x in [0, nx), y in [0, ny) (l0 = 1).
+struct Patch {
+  std::vector<Vec2> r;
+  std::vector<Kind> kind;
+  std::vector<double> n;
+  NeighbourList nb;
+  std::unique_ptr<Kernel> kernel;
+  Lattice lattice;
+  Patch(int nx, int ny, double re = 3.1) {
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < ny; ++j) r.emplace_back(i, j);
+    kind.assign(r.size(), Kind::fluid);
+    n.assign(r.size(), 0.0);
+    kernel = make_kernel("third_order", re);
+    lattice = lattice_constants(*kernel, 1.0);
+    PluginContext c;
+    auto search = Registry<NeighbourSearch>::instance().create("kdtree", Params("neighbours"), c);
+    search->build(r, re, nb);
+  }
+  Configuration conf() const { return {r, kind, n, nb, *kernel, lattice}; }
+  std::size_t at(int i, int j, int ny) const { return static_cast<std::size_t>(i * ny + j); }
+};
+}  // namespace
+
+TEST_CASE("correction matrix is I in the bulk; fallback where it is singular", "[operators]") {
+  const int nx = 15, ny = 15;
+  Patch patch(nx, ny);
+  std::vector<double> p(patch.r.size());
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = 100.0 + 7.0 * patch.r[i].x() + 3.0 * patch.r[i].y();
+  const auto bulk = pressure_gradient(patch.conf(), p, patch.at(7, 7, ny));
+  CHECK(bulk.corrected);
+  CHECK((bulk.correction_matrix - Mat2::Identity()).norm() < 1e-12);
+  // A linear field is differentiated exactly in the bulk: the minimum-pressure
+  // term cancels by symmetry.
+  CHECK(bulk.gradient.x() == Approx(7.0).epsilon(1e-12));
+  CHECK(bulk.gradient.y() == Approx(3.0).epsilon(1e-12));
+  // Flat surface (top row) and corner: det D as method.md quotes.
+  const auto top = pressure_gradient(patch.conf(), p, patch.at(7, ny - 1, ny));
+  CHECK(top.correction_matrix.determinant() == Approx(0.4).margin(0.06));
+  const auto corner = pressure_gradient(patch.conf(), p, patch.at(nx - 1, ny - 1, ny));
+  CHECK(corner.correction_matrix.determinant() == Approx(0.15).margin(0.06));
+
+  // Fewer than 4 neighbours: the standard MPS gradient (D^-1 := I).
+  Patch pair(2, 1);
+  std::vector<double> q{0.0, 50.0};
+  const auto g = pressure_gradient(pair.conf(), q, 0);
+  CHECK_FALSE(g.corrected);
+  const double w = pair.kernel->w(1.0);
+  CHECK(g.gradient.x() == Approx(2.0 / pair.lattice.n0 * 50.0 * w));
+  CHECK(g.gradient.y() == 0.0);
+}
+
+TEST_CASE("every shipped plug-in is registered; unknown names list the known ones", "[registry]") {
+  auto names = [](auto& reg) {
+    std::vector<std::string> out;
+    for (auto* e : reg.entries()) out.push_back(e->name);
+    return out;
+  };
+  using V = std::vector<std::string>;
+  CHECK(names(Registry<Kernel>::instance()) == V{"classic", "third_order"});
+  CHECK(names(Registry<NeighbourSearch>::instance()) == V{"kdtree"});
+  CHECK(names(Registry<Boundary>::instance()) == V{"extrapolated", "wall_particles"});
+  CHECK(names(Registry<FreeSurfaceDetector>::instance()) == V{"number_density", "two_criterion"});
+  CHECK(names(Registry<SeabedMotion>::instance()) ==
+        V{"instantaneous", "oscillating", "tabulated", "translating"});
+  CHECK(names(Registry<BedShape>::instance()) == V{"block", "gaussian", "semi_ellipse"});
+  CHECK(names(Registry<Stabiliser>::instance()) ==
+        V{"artificial_viscosity", "density_diffusion", "shifting"});
+  PluginContext c;
+  REQUIRE_THROWS_WITH(Registry<SeabedMotion>::instance().create("osc", Params("body.0.motion"), c),
+                      Catch::Contains("unknown seabed motion 'osc'") && Catch::Contains("oscillating") &&
+                          Catch::Contains("body.0.motion"));
+  Params bad("body.0.motion");
+  bad.set("speed", 1.0).set("sped", 2.0);
+  REQUIRE_THROWS_WITH(Registry<SeabedMotion>::instance().create("instantaneous", bad, c),
+                      Catch::Contains("body.0.motion.sped"));
+}

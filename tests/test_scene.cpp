@@ -1,0 +1,93 @@
+// Scene building: wall layers with full support, the surface test on the
+// initial lattice, body-fitted bodies, and the time-step limits.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <set>
+
+#include "mpe/case.hpp"
+#include "mpe/solver.hpp"
+
+using namespace mpe;
+
+namespace {
+Case tank(double re_over_l0 = 3.1) {
+  Case c;
+  c.depth = 0.04;
+  c.l0 = 0.002;
+  c.re_over_l0 = re_over_l0;
+  c.start = "lattice";
+  c.add_tank(0.0, 0.1, 0.06);
+  return c;
+}
+}  // namespace
+
+TEST_CASE("wall particles have full support on the initial lattice", "[scene]") {
+  for (double re : {3.1, 4.0}) {
+    Solver s(tank(re));
+    const auto& p = s.particles();
+    const double n0 = s.lattice().n0;
+    int checked = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      // Wall particles under water, away from the surface and the corners' outside.
+      if (p.kind[i] != Kind::wall || p.position[i].y() > 0.03) continue;
+      INFO("wall particle at " << p.position[i].x() << ", " << p.position[i].y());
+      CHECK(std::abs(p.number_density[i] / n0 - 1.0) < 1e-4);
+      ++checked;
+    }
+    CHECK(checked > 100);
+    // 2 dummy layers at r_e = 3.1 l0, 3 at 4.0 l0 (method.md §8): count the bed's rows.
+    std::set<long> rows;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.kind[i] == Kind::dummy && std::abs(p.position[i].x() - 0.051) < 1e-9)
+        rows.insert(std::lround(p.position[i].y() / 0.002 - 0.5));
+    CHECK(rows.size() == (re == 3.1 ? 2u : 3u));
+  }
+}
+
+TEST_CASE("the surface test flags the top layer only on a flat lattice", "[scene][surface]") {
+  Solver s(tank());
+  const auto& p = s.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kind[i] != Kind::fluid) continue;
+    const Vec2& r = p.position[i];
+    if (r.x() < 0.01 || r.x() > 0.09) continue;  // corners aside
+    const bool top = r.y() > 0.038;
+    INFO("particle at " << r.x() << ", " << r.y());
+    CHECK(static_cast<bool>(p.free_surface[i]) == top);
+  }
+}
+
+TEST_CASE("bodies are body-fitted and displace the fluid", "[scene][msd]") {
+  Case c = tank();
+  BodySpec b;
+  b.x_center = 0.05;
+  b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
+  b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.5)};
+  c.bodies.push_back(b);
+  Solver s(c);
+  const auto& p = s.particles();
+  std::size_t msd = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec2& r = p.position[i];
+    const double q = 2 * (r.x() - 0.05) / 0.049, e = q * q + (r.y() / 0.0065) * (r.y() / 0.0065);
+    if (p.kind[i] == Kind::fluid) CHECK(e > 1.0);  // no water inside the bump
+    if (p.body[i] == 0 && p.kind[i] == Kind::msd && e > 0.9) {
+      CHECK(e == Approx(1.0).margin(1e-3));  // the surface layer lies on the curve
+      ++msd;
+    }
+  }
+  CHECK(msd > 20);  // ~ arc length / l0
+}
+
+TEST_CASE("time step: Courant default, a user dt that breaks a limit is refused", "[scene][dt]") {
+  Case c = tank();
+  Solver s(c);
+  const double sound = s.context().sound_speed;
+  CHECK(sound == Approx(5 * std::sqrt(9.81 * 0.04)));
+  CHECK(s.dt() == Approx(0.3 * c.l0 / sound));
+  CHECK(s.dt() < s.dt_limit());
+  c.dt = 1e-3 * 0.9;
+  REQUIRE_THROWS_WITH(Solver(c), Catch::Contains("time.dt") && Catch::Contains("limit"));
+  c.dt = 2e-4;
+  CHECK(Solver(c).dt() == 2e-4);
+}
