@@ -23,6 +23,9 @@ if(MPE_BUILD_CLI)
   target_link_libraries(mpe PRIVATE libmpe)
   target_compile_definitions(mpe PRIVATE MPE_VERSION="${PROJECT_VERSION}")
   install(TARGETS mpe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The still-water table of the README, one row per stabilisation choice.
+  add_executable(mpe_still_water app/still_water_study.cpp)
+  target_link_libraries(mpe_still_water PRIVATE libmpe)
 endif()
 
 include(GNUInstallDirs)
