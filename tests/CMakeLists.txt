@@ -5,6 +5,8 @@ add_executable(mpe_tests ${MPE_TEST_SOURCES})
 target_link_libraries(mpe_tests PRIVATE libmpe Catch2::Catch2WithMain)
 # test_output.cpp reads frames back with VTK's own reader.
 target_link_libraries(mpe_tests PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonCore)
+# test_cli.cpp runs the mpe program itself.
+add_dependencies(mpe_tests mpe)
 target_compile_definitions(mpe_tests PRIVATE
   MPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MPE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 # Physics tests run for seconds to minutes; ctest -j2 spreads them over the cores.

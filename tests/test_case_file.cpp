@@ -206,7 +206,7 @@ TEST_CASE("case file: defaults are filled", "[case]") {
   CHECK(c.kernel.type == "third_order");
   CHECK(c.neighbours.type == "kdtree");
   CHECK(c.skin_over_l0 == 0.4);
-  CHECK(c.boundary.type == "wall_particles");
+  CHECK(c.boundary.type == "extrapolated");
   CHECK(c.free_surface.type == "two_criterion");
   REQUIRE(c.stabilisers.size() == 1);
   CHECK(c.stabilisers[0].type == "artificial_viscosity");

@@ -20,20 +20,23 @@ struct Variant {
 };
 
 const std::vector<Variant> variants{
-    {"default: artificial viscosity 0.05, extrapolated walls", {}},
+    {"default: artificial viscosity 0.1, extrapolated walls, local density", {}},
+    {"as default, reference density in the corrector", {"physics.momentum_density=reference"}},
     {"artificial viscosity 1e-3 (paper), EOS walls",
      {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.001}]", "boundary.type=wall_particles"}},
     {"artificial viscosity 0.02, extrapolated walls",
      {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.02}]"}},
-    {"artificial viscosity 0.05, EOS walls", {"boundary.type=wall_particles"}},
-    {"artificial viscosity 0.1, extrapolated walls",
-     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.1}]"}},
+    {"artificial viscosity 0.05, extrapolated walls",
+     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.05}]"}},
+    {"artificial viscosity 0.1, EOS walls", {"boundary.type=wall_particles"}},
     {"artificial viscosity 0.02 + shifting",
      {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.02},{type=\"shifting\"}]"}},
     {"artificial viscosity 0.02 + density diffusion",
      {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.02},{type=\"density_diffusion\"}]"}},
     {"density diffusion alone", {"stabiliser=[{type=\"density_diffusion\"}]"}},
     {"shifting alone", {"stabiliser=[{type=\"shifting\"}]"}},
+    {"as default, lattice start (no pre-compression)", {"scene.start=lattice"}},
+    {"as default, lattice start and 0.5 s damped settling", {"scene.start=lattice", "scene.settle_time=0.5"}},
 };
 
 }  // namespace

@@ -35,6 +35,9 @@ Solver::Solver(const Case& c) : case_(c) {
   if (c.fluid.empty()) throw CaseError("the scene has no fluid region ('scene.fluid' or 'scene.tank')");
   if (c.re_over_l0 < 2.0 || c.re_over_l0 > 5.0)
     throw CaseError("'scene.re_over_l0' = " + fmt(c.re_over_l0) + " is out of range [2, 5]");
+  if (c.momentum_density != "local" && c.momentum_density != "reference")
+    throw CaseError("'physics.momentum_density' = \"" + c.momentum_density +
+                    "\" is not one of: local, reference");
   if (c.sound_speed_factor < 5)
     throw CaseError("'physics.sound_speed_factor' = " + fmt(c.sound_speed_factor) +
                     " is out of range [5, 100] (method.md §3 needs k_c >= 5)");
@@ -430,18 +433,27 @@ void Solver::corrector() {
   auto& r = particles_.position;
   auto& v = particles_.velocity;
   const Configuration at_star{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_};
+  const bool local_density = case_.momentum_density == "local";
+  const double gamma_over_k = case_.gamma / (case_.rho * context_.sound_speed * context_.sound_speed);
+  const double inv_gamma = 1.0 / case_.gamma;
+  const double max_jump2 = case_.l0 * case_.l0;
   int bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;
     const Vec2 grad = pressure_gradient(at_star, p, i).gradient;
-    v[i] = v_star_[i] - dt_ / case_.rho * grad;
+    const double rho_i = local_density ? case_.rho * std::pow(1.0 + gamma_over_k * p[i], inv_gamma) : case_.rho;
+    v[i] = v_star_[i] - dt_ / rho_i * grad;
     r[i] = r[i] + dt_ * v[i];
-    if (!std::isfinite(r[i].x()) || !std::isfinite(r[i].y()) || !std::isfinite(v[i].squaredNorm())) ++bad;
+    // Non-finite, or a jump of over l0 in one step (4x the Courant limit v dt / l0 < 0.25):
+    // the scheme has broken down.
+    const double jump2 = dt_ * dt_ * v[i].squaredNorm();
+    if (!(jump2 < max_jump2) || !std::isfinite(r[i].x()) || !std::isfinite(r[i].y())) ++bad;
   }
   if (bad)
-    throw RunError("the state became non-finite at t = " + fmt(time_ + dt_) + " s (step " +
-                   std::to_string(steps_ + 1) + ", " + std::to_string(bad) + " particles)");
+    throw RunError("the run became unstable at t = " + fmt(time_ + dt_) + " s (step " +
+                   std::to_string(steps_ + 1) + "): " + std::to_string(bad) +
+                   " fluid particles moved more than l0 in a step or became non-finite");
   // Bodies and walls take their positions at t^{k+1}.
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i)

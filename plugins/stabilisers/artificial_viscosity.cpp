@@ -46,10 +46,10 @@ class ArtificialViscosity final : public Stabiliser {
 }  // namespace mpe
 
 MPE_PLUGIN(Stabiliser, artificial_viscosity, "pairwise artificial viscosity in the predictor",
-           {{"alpha", "0.05", "prefactor (0..1); calibrated on still water, see README"},
+           {{"alpha", "0.1", "prefactor (0..1); calibrated on still water, see README"},
             {"pairs", "\"approaching\"", "\"approaching\" (Monaghan's switch) or \"all\""}},
            [](const mpe::Params& p, const mpe::PluginContext& c) {
              return std::make_unique<mpe::ArtificialViscosity>(
-                 p.number("alpha", 0.05, 0.0, 1.0),
+                 p.number("alpha", 0.1, 0.0, 1.0),
                  p.text("pairs", "approaching", {"approaching", "all"}) == "all", c.sound_speed);
            })

@@ -47,6 +47,10 @@ struct Case {
   double g = 9.81;                 // m/s^2
   double gamma = 7.0;              // Tait exponent
   double sound_speed_factor = 5;   // c = k_c v_c, k_c >= 5 (method.md §3)
+  // Density in the corrector's dt/rho grad p: "local" is the particle's own,
+  // rho (1 + gamma p / (rho c^2))^(1/gamma) from its EOS pressure, which keeps
+  // the column's weight on the bed; "reference" is rho itself.
+  std::string momentum_density = "local";
 
   // scene
   double depth = 0;                // still-water depth h (m)
