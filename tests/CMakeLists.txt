@@ -9,8 +9,9 @@ target_link_libraries(mpe_tests PRIVATE VTK::IOXML VTK::CommonDataModel VTK::Com
 add_dependencies(mpe_tests mpe)
 target_compile_definitions(mpe_tests PRIVATE
   MPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MPE_BINARY_DIR="${PROJECT_BINARY_DIR}")
-# Physics tests run for seconds to minutes; ctest -j2 spreads them over the cores.
-catch_discover_tests(mpe_tests PROPERTIES TIMEOUT 900)
+# Physics tests run for seconds to minutes; ctest -j2 spreads them over the
+# cores, one OpenMP thread each (oversubscribed OpenMP threads spin at barriers).
+catch_discover_tests(mpe_tests PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1)
 
 # A project outside this tree finds the installed package and links mpe::mpe.
 add_test(NAME install_consumer

@@ -35,6 +35,21 @@ TEST_CASE("third-order kernel values", "[kernel]") {
   CHECK(c->w(3.1) == 0.0);
 }
 
+TEST_CASE("tabulated kernel matches the exact one", "[kernel]") {
+  for (const char* name : {"third_order", "classic"}) {
+    auto k = make_kernel(name, 3.1 * 0.002);
+    const double re = k->re();
+    CHECK(k->w2(0.25 * re * re) == Approx(k->w(0.5 * re)));  // before tabulate(): exact
+    k->tabulate();
+    for (int i = 0; i <= 1000; ++i) {
+      const double r = re * (0.3 + 0.7 * i / 1000.0);
+      CHECK(k->w2(r * r) == Approx(k->w(r)).margin(1e-6 * k->w(0.3 * re)));
+    }
+    CHECK(k->w2(re * re) == 0.0);
+    CHECK(k->w2(2 * re * re) == 0.0);
+  }
+}
+
 TEST_CASE("lattice constants n0 and lambda match method.md to 1e-5", "[kernel]") {
   struct Row { double re, n0, lambda; };
   for (Row row : {Row{2.1, 0.71462, 1.19675}, Row{3.1, 2.24141, 1.84408}, Row{4.0, 4.19830, 2.73446}}) {

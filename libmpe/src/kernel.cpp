@@ -4,6 +4,17 @@
 
 namespace mpe {
 
+void Kernel::tabulate() {
+  // 2^16 intervals in r2: the linear-interpolation error is largest near r = 0,
+  // where neighbours never are (closer than 0.3 r_e ~ l0 is a collapse).
+  constexpr std::size_t n = 1 << 16;
+  table_.assign(n + 2, 0.0);
+  const double step = re2_ / n;
+  for (std::size_t k = 0; k <= n; ++k) table_[k] = w(std::sqrt(k * step));
+  table_[n] = table_[n + 1] = 0.0;
+  inv_step_ = 1.0 / step;
+}
+
 Lattice lattice_constants(const Kernel& kernel, double l0) {
   Lattice L;
   L.l0 = l0;

@@ -88,6 +88,7 @@ Solver::Solver(const Case& c) : case_(c) {
   for (const auto& s : c.stabilisers)
     stabilisers_.push_back(Registry<Stabiliser>::instance().create(s.type, s.params, context_));
   lattice_ = lattice_constants(*kernel_, c.l0);
+  kernel_->tabulate();
   if (c.skin_over_l0 < 0 || c.skin_over_l0 > 2)
     throw CaseError("'neighbours.skin' = " + fmt(c.skin_over_l0) + " is out of range [0, 2] (in l0)");
   radius_ = context_.re + c.skin_over_l0 * c.l0;
@@ -363,7 +364,7 @@ void Solver::predictor() {
   const auto& v = particles_.velocity;
   const Vec2 gravity(0.0, -case_.g);
   const double lap = 2.0 * kDim / (lattice_.lambda * lattice_.n0);
-  const double re = context_.re;
+  const double re2 = context_.re * context_.re;
   const Kernel& kernel = *kernel_;
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
@@ -373,9 +374,9 @@ void Solver::predictor() {
     }
     Vec2 sum = Vec2::Zero();
     for (int j : neighbours_.of(i)) {
-      const double d = (r[j] - r[i]).norm();
-      if (d >= re) continue;
-      sum += (v[j] - v[i]) * kernel.w(d);
+      const double d2 = (r[j] - r[i]).squaredNorm();
+      if (d2 >= re2) continue;
+      sum += (v[j] - v[i]) * kernel.w2(d2);
     }
     accel_[i] = case_.nu * lap * sum + gravity;
   }
@@ -392,7 +393,7 @@ void Solver::predictor() {
 // 3. n* at r*, p from the EOS, then the surface test sets p = 0.
 void Solver::pressure_at_predicted(bool evolve) {
   const long n = static_cast<long>(particles_.size());
-  const double re = context_.re, c = context_.sound_speed;
+  const double re2 = context_.re * context_.re, c = context_.sound_speed;
   const Kernel& kernel = *kernel_;
   auto& p = particles_.pressure;
   auto& n_eos = particles_.number_density;
@@ -400,8 +401,8 @@ void Solver::pressure_at_predicted(bool evolve) {
   for (long i = 0; i < n; ++i) {
     double sum = 0;
     for (int j : neighbours_.of(i)) {
-      const double d = (r_star_[j] - r_star_[i]).norm();
-      if (d < re) sum += kernel.w(d);
+      const double d2 = (r_star_[j] - r_star_[i]).squaredNorm();
+      if (d2 < re2) sum += kernel.w2(d2);
     }
     n_star_[i] = sum;
     if (!evolver_ || particles_.kind[i] != Kind::fluid) n_eos[i] = sum;

@@ -20,7 +20,7 @@ class Extrapolated final : public Boundary {
   void wall_pressure(const Configuration& c, const Vec2& gravity, double rho,
                      std::span<double> pressure) const override {
     const long n = static_cast<long>(c.position.size());
-    const double re = c.kernel.re();
+    const double re2 = c.kernel.re() * c.kernel.re();
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       const Kind k = c.kind[i];
@@ -29,9 +29,9 @@ class Extrapolated final : public Boundary {
       for (int j : c.neighbours.of(i)) {
         if (c.kind[j] != Kind::fluid) continue;
         const Vec2 rij = c.position[i] - c.position[j];
-        const double d = rij.norm();
-        if (d >= re) continue;
-        const double w = c.kernel.w(d);
+        const double d2 = rij.squaredNorm();
+        if (d2 >= re2) continue;
+        const double w = c.kernel.w2(d2);
         sum += (pressure[j] + rho * gravity.dot(rij)) * w;
         weight += w;
       }

@@ -33,7 +33,7 @@ class TwoCriterion final : public FreeSurfaceDetector {
   void detect(const Configuration& c, std::span<std::uint8_t> flag) const override {
     const double beta_m = beta_m_ > 0 ? beta_m_ : 0.941 * second_layer_ratio(c.kernel, c.lattice.l0);
     const long n = static_cast<long>(c.position.size());
-    const double re = c.kernel.re();
+    const double re2 = c.kernel.re() * c.kernel.re();
     const double n_limit = beta_n_ * c.lattice.n0, m_limit = beta_m * c.lattice.m0;
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
@@ -41,8 +41,8 @@ class TwoCriterion final : public FreeSurfaceDetector {
       if (c.kind[i] == Kind::dummy || c.number_density[i] >= n_limit) continue;
       double m = 0;
       for (int j : c.neighbours.of(i)) {
-        const double d = (c.position[j] - c.position[i]).norm();
-        if (d < re) m += d * c.kernel.w(d);
+        const double d2 = (c.position[j] - c.position[i]).squaredNorm();
+        if (d2 < re2) m += std::sqrt(d2) * c.kernel.w2(d2);
       }
       flag[i] = m < m_limit;
     }

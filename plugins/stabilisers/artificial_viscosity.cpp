@@ -30,7 +30,7 @@ class ArtificialViscosity final : public Stabiliser {
         if (d2 >= re * re) continue;
         const double vr = (v[j] - v[i]).dot(rji);
         if (vr >= 0 && !all_pairs_) continue;
-        sum += vr / (d2 + eps) / d2 * conf.kernel.w(std::sqrt(d2)) * rji;
+        sum += vr / (d2 + eps) / d2 * conf.kernel.w2(d2) * rji;
       }
       accel[i] += k * sum;
     }

@@ -40,7 +40,7 @@ class DensityDiffusion final : public Stabiliser {
         const Vec2 rji = r[j] - r[i];
         const double d2 = rji.squaredNorm();
         if (d2 >= re * re) continue;
-        const double w = conf.kernel.w(std::sqrt(d2));
+        const double w = conf.kernel.w2(d2);
         div += (v[j] - v[i]).dot(rji) / d2 * w;
         weight += w;
         if (conf.kind[j] == Kind::fluid)

@@ -33,7 +33,7 @@ class Shifting final : public Stabiliser {
         const Vec2 rji = r[j] - r[i];
         const double d2 = rji.squaredNorm();
         if (d2 >= re * re) continue;
-        const double w = conf.kernel.w(std::sqrt(d2));
+        const double w = conf.kernel.w2(d2);
         grad += w / d2 * rji;
         nd += w;
       }

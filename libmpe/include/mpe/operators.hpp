@@ -26,24 +26,25 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
                                           std::size_t i) {
   constexpr int d = 2;
   const double re2 = c.kernel.re() * c.kernel.re();
+  // One pass: sum_j (p_j - p_hat) e_j = sum_j p_j e_j - p_hat sum_j e_j with
+  // e_j = r_ji w / r^2, so p_hat need not be known before the sum.
   double p_hat = p[i];
   int count = 0;
-  for (int j : c.neighbours.of(i)) {
-    if (!carries_pressure(c.kind[j]) || (c.position[j] - c.position[i]).squaredNorm() >= re2) continue;
-    p_hat = std::min(p_hat, p[j]);
-    ++count;
-  }
-  Vec2 sum = Vec2::Zero();
+  Vec2 sum_p = Vec2::Zero(), sum_e = Vec2::Zero();
   Mat2 D = Mat2::Zero();
   for (int j : c.neighbours.of(i)) {
     if (!carries_pressure(c.kind[j])) continue;
     const Vec2 rji = c.position[j] - c.position[i];
     const double r2 = rji.squaredNorm();
     if (r2 >= re2) continue;
-    const double w = c.kernel.w(std::sqrt(r2));
-    sum += (p[j] - p_hat) / r2 * w * rji;
-    D += w / r2 * (rji * rji.transpose());
+    const double w_r2 = c.kernel.w2(r2) / r2;
+    p_hat = std::min(p_hat, p[j]);
+    ++count;
+    sum_p += p[j] * w_r2 * rji;
+    sum_e += w_r2 * rji;
+    D += w_r2 * (rji * rji.transpose());
   }
+  const Vec2 sum = sum_p - p_hat * sum_e;
   const double scale = d / c.lattice.n0;
   PressureGradient out;
   out.correction_matrix = scale * D;
