@@ -13,6 +13,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 option(MPE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(MPE_BUILD_CLI "Build the mpe command-line program" ON)
+option(MPE_BUILD_PYTHON "Build the Python module in-tree (build/python)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)  # Debian's package reports 1.4.2: no version here
@@ -21,6 +22,9 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 find_package(tomlplusplus REQUIRED)
 
 add_subdirectory(libmpe)
+if(MPE_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
 
 if(MPE_BUILD_TESTS)
   enable_testing()

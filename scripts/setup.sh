@@ -6,18 +6,32 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libnanoflann-dev libvtk9-dev catch2 libtomlplusplus-dev
-  zlib1g-dev
+  zlib1g-dev pybind11-dev python3 python3-dev
 )
 
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+apt_install() {
+  local missing=()
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+apt_install "${packages[@]}"
 
-if [ ${#missing[@]} -gt 0 ]; then
-  SUDO=""
-  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# Python side, for the interpreter on PATH (the one CMake builds the module
+# for): numpy and pytest from PyPI, or from Debian where pip may not install
+# into the system Python (PEP 668).
+if ! python3 -c "import numpy, pytest" 2>/dev/null; then
+  stdlib=$(python3 -c 'import sysconfig; print(sysconfig.get_path("stdlib"))')
+  if [ -e "$stdlib/EXTERNALLY-MANAGED" ] || ! python3 -m pip --version >/dev/null 2>&1; then
+    apt_install python3-dev python3-numpy python3-pytest
+  else
+    python3 -m pip install --quiet --disable-pip-version-check numpy pytest
+  fi
 fi
 echo "setup: all build dependencies present"

@@ -70,6 +70,10 @@ TEST_CASE("Tait equation of state", "[operators]") {
   CHECK(tait_pressure(n0, n0, rho, c, gamma) == 0.0);
   CHECK(tait_pressure(1.01 * n0, n0, rho, c, gamma) == Approx(rho * c * c / 7 * (std::pow(1.01, 7) - 1)));
   CHECK(tait_pressure(0.96 * n0, n0, rho, c, gamma) == 0.0);  // negative pressure clipped
+  // Its inverse, the density the corrector uses.
+  const double p = tait_pressure(1.02 * n0, n0, rho, c, gamma);
+  CHECK(density_from_pressure(p, rho, c, gamma) == Approx(1.02 * rho).epsilon(1e-12));
+  CHECK(density_from_pressure(0.0, rho, c, gamma) == rho);
   // Small compressions follow p = rho c^2 (n/n0 - 1).
   CHECK(tait_pressure(1.0001 * n0, n0, rho, c, gamma) == Approx(rho * c * c * 1e-4).epsilon(1e-3));
 }

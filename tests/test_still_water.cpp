@@ -40,5 +40,5 @@ TEST_CASE("still water stays still for 2 s (default stabiliser)", "[physics][sti
   for (double y : levels) CHECK(std::abs(y - settled) <= 0.1 * l0);
   CHECK(std::abs(level() - settled) <= 0.1 * l0);
   // The first wall layer carries the weight of the column, rho g h.
-  CHECK(std::abs(p_bed - 1.0) <= 0.025);
+  CHECK(std::abs(p_bed - 1.0) <= 0.02);
 }

@@ -24,7 +24,6 @@ std::string fmt(double x) {
   return s.str();
 }
 
-
 }  // namespace
 
 Solver::~Solver() = default;
@@ -41,6 +40,11 @@ Solver::Solver(const Case& c) : case_(c) {
   if (c.sound_speed_factor < 5)
     throw CaseError("'physics.sound_speed_factor' = " + fmt(c.sound_speed_factor) +
                     " is out of range [5, 100] (method.md §3 needs k_c >= 5)");
+  if (c.start != "hydrostatic" && c.start != "lattice")
+    throw CaseError("'scene.start' = \"" + c.start + "\" is not one of: hydrostatic, lattice");
+  if (!(c.settle_time >= 0)) throw CaseError("'scene.settle_time' must be >= 0");
+  if (!(c.skin_over_l0 >= 0 && c.skin_over_l0 <= 2))
+    throw CaseError("'neighbours.skin' = " + fmt(c.skin_over_l0) + " is out of range [0, 2] (in l0)");
 
   context_.l0 = c.l0;
   context_.re = c.re_over_l0 * c.l0;
@@ -89,8 +93,6 @@ Solver::Solver(const Case& c) : case_(c) {
     stabilisers_.push_back(Registry<Stabiliser>::instance().create(s.type, s.params, context_));
   lattice_ = lattice_constants(*kernel_, c.l0);
   kernel_->tabulate();
-  if (c.skin_over_l0 < 0 || c.skin_over_l0 > 2)
-    throw CaseError("'neighbours.skin' = " + fmt(c.skin_over_l0) + " is out of range [0, 2] (in l0)");
   radius_ = context_.re + c.skin_over_l0 * c.l0;
 
   build_scene();
@@ -110,10 +112,7 @@ Solver::Solver(const Case& c) : case_(c) {
       if (evolver_) throw CaseError("only one stabiliser may evolve the number density");
       evolver_ = s.get();
     }
-  if (c.start == "hydrostatic")
-    precompress();
-  else if (c.start != "lattice")
-    throw CaseError("'scene.start' = \"" + c.start + "\" is not one of: hydrostatic, lattice");
+  if (c.start == "hydrostatic") precompress();
   r_star_ = particles_.position;  // fixed walls keep these for good
   if (evolver_) {
     // The evolved number density starts from the state the start describes:
@@ -121,11 +120,9 @@ Solver::Solver(const Case& c) : case_(c) {
     for (std::size_t i = 0; i < particles_.size(); ++i)
       if (particles_.kind[i] == Kind::fluid)
         particles_.number_density[i] =
-            lattice_.n0 * std::pow(1.0 + case_.gamma * particles_.pressure[i] /
-                                             (case_.rho * context_.sound_speed * context_.sound_speed),
-                                   1.0 / case_.gamma);
+            lattice_.n0 / case_.rho *
+            density_from_pressure(particles_.pressure[i], case_.rho, context_.sound_speed, case_.gamma);
   }
-  if (c.settle_time < 0) throw CaseError("'scene.settle_time' must be >= 0");
   if (c.settle_time > 0) settle(c.settle_time);
   // The state at t = 0: number density, pressure and surface flags of the start.
   r_star_ = particles_.position;
@@ -435,15 +432,14 @@ void Solver::corrector() {
   auto& v = particles_.velocity;
   const Configuration at_star{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_};
   const bool local_density = case_.momentum_density == "local";
-  const double gamma_over_k = case_.gamma / (case_.rho * context_.sound_speed * context_.sound_speed);
-  const double inv_gamma = 1.0 / case_.gamma;
+  const double c = context_.sound_speed;
   const double max_jump2 = case_.l0 * case_.l0;
   int bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;
     const Vec2 grad = pressure_gradient(at_star, p, i).gradient;
-    const double rho_i = local_density ? case_.rho * std::pow(1.0 + gamma_over_k * p[i], inv_gamma) : case_.rho;
+    const double rho_i = local_density ? density_from_pressure(p[i], case_.rho, c, case_.gamma) : case_.rho;
     v[i] = v_star_[i] - dt_ / rho_i * grad;
     r[i] = r[i] + dt_ * v[i];
     // Non-finite, or a jump of over l0 in one step (4x the Courant limit v dt / l0 < 0.25):

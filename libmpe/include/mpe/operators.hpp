@@ -13,6 +13,12 @@ inline double tait_pressure(double n, double n0, double rho, double c, double ga
   return p > 0 ? p : 0.0;
 }
 
+// Density (kg/m^3) that the Tait EOS gives for pressure p: its inverse,
+// rho (1 + gamma p / (rho c^2))^(1/gamma); rho where p = 0 (clipped or surface).
+inline double density_from_pressure(double p, double rho, double c, double gamma) {
+  return p > 0 ? rho * std::pow(1.0 + gamma * p / (rho * c * c), 1.0 / gamma) : rho;
+}
+
 // Minimum-pressure gradient with correction matrix (method.md §4) at particle i:
 // (d / n0) D_i^-1 sum_j [(p_j - p_hat_i) / r^2] r_ji w, over fluid, wall and msd
 // neighbours; D_i^-1 := I when det D_i < 0.01 or fewer than 4 neighbours.

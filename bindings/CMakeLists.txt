@@ -1,0 +1,22 @@
+# The Python module mpe._core, built in-tree into build/python/mpe together
+# with the package's Python files, so the tests import it without installing.
+if(NOT Python_EXECUTABLE)
+  find_program(Python_EXECUTABLE NAMES python3 python)  # the interpreter on PATH
+endif()
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.10 CONFIG REQUIRED)
+
+set(MPE_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
+pybind11_add_module(_core module.cpp)
+target_link_libraries(_core PRIVATE libmpe)
+set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MPE_PYTHON_DIR}/mpe)
+file(GLOB MPE_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpe/*.py)
+add_custom_command(TARGET _core POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${MPE_PY_SOURCES} ${MPE_PYTHON_DIR}/mpe/)
+
+if(MPE_BUILD_TESTS)
+  add_test(NAME pytest
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(pytest PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${MPE_PYTHON_DIR};OMP_NUM_THREADS=1;MPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,295 @@
+// mpe._core: the C++ core as a Python module (pybind11). Thin: Python sees the
+// same Case, the solver as Simulation with numpy views of the particle state,
+// the registries, and a SeabedMotion it can subclass.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <atomic>
+#include <optional>
+
+#include "mpe/boundary.hpp"
+#include "mpe/case_file.hpp"
+#include "mpe/gauge.hpp"
+#include "mpe/registry.hpp"
+#include "mpe/runner.hpp"
+#include "mpe/solver.hpp"
+
+namespace py = pybind11;
+using namespace mpe;
+using namespace pybind11::literals;
+
+namespace {
+
+// A Python subclass of SeabedMotion; each call takes the GIL's holder path.
+class PySeabedMotion : public SeabedMotion {
+ public:
+  double displacement(double t) const override {
+    PYBIND11_OVERRIDE_PURE(double, SeabedMotion, displacement, t);
+  }
+  double velocity(double t) const override { PYBIND11_OVERRIDE_PURE(double, SeabedMotion, velocity, t); }
+  double acceleration(double t) const override {
+    PYBIND11_OVERRIDE_PURE(double, SeabedMotion, acceleration, t);
+  }
+  double peak_speed() const override { PYBIND11_OVERRIDE_PURE(double, SeabedMotion, peak_speed, ); }
+};
+
+// Plug-in parameters from a Python dict: bool, number, str, list of numbers.
+Params to_params(const py::dict& d, const std::string& context) {
+  Params p(context);
+  for (auto [k, v] : d) {
+    const std::string key = py::str(k);
+    if (py::isinstance<py::bool_>(v))
+      p.set(key, v.cast<bool>());
+    else if (py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v))
+      p.set(key, v.cast<double>());
+    else if (py::isinstance<py::str>(v))
+      p.set(key, v.cast<std::string>());
+    else if (py::isinstance<py::sequence>(v))
+      p.set(key, v.cast<std::vector<double>>());
+    else
+      throw CaseError("'" + p.qualified(key) + "' must be a bool, number, string or list of numbers");
+  }
+  return p;
+}
+
+py::dict from_params(const Params& p) {
+  py::dict d;
+  for (const auto& [k, v] : p.values())
+    std::visit([&](const auto& x) { d[py::str(k)] = x; }, v);
+  return d;
+}
+
+// The C++ side holds the Python object alive as long as it holds the motion.
+std::shared_ptr<SeabedMotion> keep_alive(py::object motion) {
+  auto* raw = motion.cast<SeabedMotion*>();
+  return std::shared_ptr<SeabedMotion>(raw, [held = std::move(motion)](SeabedMotion*) mutable {
+    py::gil_scoped_acquire gil;
+    held = py::none();
+  });
+}
+
+PluginSpec plugin(const std::string& type, const py::dict& params, const std::string& context) {
+  return {type, to_params(params, context)};
+}
+
+template <class I>
+py::list entries() {
+  py::list out;
+  for (const auto* e : Registry<I>::instance().entries()) {
+    py::list params;
+    for (const auto& d : e->params) params.append(py::dict("name"_a = d.name, "default"_a = d.fallback,
+                                                           "description"_a = d.description));
+    out.append(py::dict("name"_a = e->name, "summary"_a = e->summary, "params"_a = params));
+  }
+  return out;
+}
+
+// A read-only numpy view of a particle array; `owner` keeps the memory alive.
+template <class T>
+py::array view(const std::vector<T>& v, py::handle owner) {
+  py::array a(py::dtype::of<T>(), {static_cast<py::ssize_t>(v.size())}, {sizeof(T)}, v.data(), owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+py::array view(const std::vector<Vec2>& v, py::handle owner) {
+  py::array a(py::dtype::of<double>(), {static_cast<py::ssize_t>(v.size()), py::ssize_t{2}},
+              {sizeof(Vec2), sizeof(double)}, v.empty() ? nullptr : v.front().data(), owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "mpe core: cases, the MPE solver, registries";
+  py::register_exception<CaseError>(m, "CaseError", PyExc_ValueError);
+  py::register_exception<RunError>(m, "RunError", PyExc_RuntimeError);
+
+  py::class_<SeabedMotion, PySeabedMotion, std::shared_ptr<SeabedMotion>>(
+      m, "SeabedMotion", "Horizontal bed motion: subclass and define displacement, velocity, "
+                         "acceleration (of t, s) and peak_speed() (m/s); X(t <= 0) = 0.")
+      .def(py::init<>())
+      .def("displacement", &SeabedMotion::displacement, "t"_a)
+      .def("velocity", &SeabedMotion::velocity, "t"_a)
+      .def("acceleration", &SeabedMotion::acceleration, "t"_a)
+      .def("peak_speed", &SeabedMotion::peak_speed);
+
+  py::class_<Case>(m, "Case", "A scene with its physics, numerics, time and output (SI units).")
+      .def(py::init<>())
+      .def_readwrite("name", &Case::name)
+      .def_readwrite("rho", &Case::rho)
+      .def_readwrite("nu", &Case::nu)
+      .def_readwrite("g", &Case::g)
+      .def_readwrite("gamma", &Case::gamma)
+      .def_readwrite("sound_speed_factor", &Case::sound_speed_factor)
+      .def_readwrite("momentum_density", &Case::momentum_density)
+      .def_readwrite("depth", &Case::depth)
+      .def_readwrite("l0", &Case::l0)
+      .def_readwrite("re_over_l0", &Case::re_over_l0)
+      .def_readwrite("dt", &Case::dt)
+      .def_readwrite("courant", &Case::courant)
+      .def_readwrite("skin_over_l0", &Case::skin_over_l0)
+      .def_readwrite("start", &Case::start)
+      .def_readwrite("settle_time", &Case::settle_time)
+      .def_readwrite("t_end", &Case::t_end)
+      .def_readwrite("output_interval", &Case::output_interval)
+      .def_readwrite("gauge_interval", &Case::gauge_interval)
+      .def_readwrite("fields", &Case::fields)
+      .def("add_tank", &Case::add_tank, "x0"_a, "length"_a, "wall_height"_a,
+           "Bed, two end walls and water of the case's depth (set depth and l0 first).")
+      .def("add_fluid", [](Case& c, double x0, double x1, double y0, double y1) {
+             c.fluid.push_back({x0, x1, y0, y1});
+           }, "x0"_a, "x1"_a, "y0"_a, "y1"_a)
+      .def("add_wall", [](Case& c, double x0, double x1, double y0, double y1) {
+             c.walls.push_back({x0, x1, y0, y1});
+           }, "x0"_a, "x1"_a, "y0"_a, "y1"_a)
+      .def("add_body",
+           [](Case& c, double x_center, const std::string& shape, const py::dict& shape_params,
+              py::object motion, const py::dict& motion_params) {
+             const std::string ctx = "body." + std::to_string(c.bodies.size());
+             BodySpec b;
+             b.x_center = x_center;
+             b.shape = plugin(shape, shape_params, ctx + ".shape");
+             if (py::isinstance<py::str>(motion)) {
+               b.motion = plugin(motion.cast<std::string>(), motion_params, ctx + ".motion");
+             } else {
+               b.motion = {"python:" + std::string(py::str(motion.get_type().attr("__name__"))),
+                           Params(ctx + ".motion")};
+               b.motion_object = keep_alive(motion);
+             }
+             c.bodies.push_back(std::move(b));
+           },
+           "x_center"_a, "shape"_a, "shape_params"_a = py::dict(), "motion"_a,
+           "motion_params"_a = py::dict(),
+           "A body: shape by registry name, motion by name (with params) or a SeabedMotion object.")
+      .def("set_plugin",
+           [](Case& c, const std::string& what, const std::string& type, const py::dict& params) {
+             PluginSpec spec = plugin(type, params, what);
+             if (what == "kernel") c.kernel = spec;
+             else if (what == "neighbours") c.neighbours = spec;
+             else if (what == "boundary") c.boundary = spec;
+             else if (what == "free_surface") c.free_surface = spec;
+             else if (what == "stabiliser") c.stabilisers = {spec};
+             else throw CaseError("unknown concept '" + what +
+                                  "' (known: kernel, neighbours, boundary, free_surface, stabiliser)");
+           }, "concept"_a, "type"_a, "params"_a = py::dict())
+      .def("add_gauge", [](Case& c, const std::string& name, double x) { c.gauges.push_back({name, x}); },
+           "name"_a, "x"_a)
+      .def_property_readonly("gauges", [](const Case& c) {
+        py::list out;
+        for (const auto& g : c.gauges) out.append(py::make_tuple(g.name, g.x));
+        return out;
+      })
+      .def_property_readonly("bodies", [](const Case& c) {
+        py::list out;
+        for (const auto& b : c.bodies)
+          out.append(py::dict("x_center"_a = b.x_center, "shape"_a = b.shape.type,
+                              "shape_params"_a = from_params(b.shape.params), "motion"_a = b.motion.type,
+                              "motion_params"_a = from_params(b.motion.params)));
+        return out;
+      })
+      .def_property_readonly("stabilisers", [](const Case& c) {
+        py::list out;
+        for (const auto& s : c.stabilisers) out.append(py::make_tuple(s.type, from_params(s.params)));
+        return out;
+      });
+
+  m.def("load_case", &load_case, "file"_a, "overrides"_a = std::vector<std::string>{},
+        "Load a TOML case; overrides are 'dotted.key=value' strings.");
+  m.def("parse_case", &parse_case, "text"_a, "overrides"_a = std::vector<std::string>{},
+        "source"_a = "case");
+
+  py::class_<Solver>(m, "Simulation", "The MPE solver on a case's scene (built on construction).")
+      .def(py::init<const Case&>(), "case"_a)
+      .def("step", [](Solver& s, long n) {
+             for (long k = 0; k < n; ++k) s.step();
+           }, "n"_a = 1, "Advance n time steps.")
+      .def("advance", [](Solver& s, double duration) {
+             const double end = s.time() + duration;
+             while (s.time() < end - 1e-12) s.step();
+           }, "duration"_a, "Advance by at least `duration` seconds (whole steps).")
+      .def_property_readonly("time", &Solver::time)
+      .def_property_readonly("steps", &Solver::steps)
+      .def_property_readonly("dt", &Solver::dt)
+      .def_property_readonly("dt_limit", &Solver::dt_limit)
+      .def_property_readonly("sound_speed", [](const Solver& s) { return s.context().sound_speed; })
+      .def_property_readonly("positions", [](py::object self) {
+        return view(self.cast<const Solver&>().particles().position, self);
+      }, "(N, 2) float64 view, m")
+      .def_property_readonly("velocities", [](py::object self) {
+        return view(self.cast<const Solver&>().particles().velocity, self);
+      }, "(N, 2) float64 view, m/s")
+      .def_property_readonly("pressure", [](py::object self) {
+        return view(self.cast<const Solver&>().particles().pressure, self);
+      }, "(N,) float64 view, Pa")
+      .def_property_readonly("number_density", [](py::object self) {
+        return view(self.cast<const Solver&>().particles().number_density, self);
+      })
+      .def_property_readonly("kind", [](py::object self) {
+        const auto& k = self.cast<const Solver&>().particles().kind;
+        static_assert(sizeof(Kind) == 1);
+        const auto& bytes = reinterpret_cast<const std::vector<std::uint8_t>&>(k);
+        return view(bytes, self);
+      }, "(N,) uint8 view: 0 fluid, 1 wall, 2 dummy, 3 msd")
+      .def_property_readonly("free_surface", [](py::object self) {
+        return view(self.cast<const Solver&>().particles().free_surface, self);
+      }, "(N,) uint8 view, 1 on the free surface")
+      .def_property_readonly("counts", [](const Solver& s) {
+        const auto c = s.counts();
+        return py::dict("fluid"_a = c.fluid, "wall"_a = c.wall, "dummy"_a = c.dummy, "msd"_a = c.msd,
+                        "total"_a = c.total);
+      })
+      .def_property_readonly("lattice", [](const Solver& s) {
+        return py::dict("n0"_a = s.lattice().n0, "lambda"_a = s.lattice().lambda, "m0"_a = s.lattice().m0);
+      });
+
+  py::class_<WaveGauge>(m, "WaveGauge", "Surface elevation at x (method.md §9); None: no valid reading.")
+      .def(py::init<std::string, double, double>(), "name"_a, "x"_a, "l0"_a)
+      .def("level", [](const WaveGauge& g, const Solver& s) { return g.level(s.particles()); })
+      .def("elevation", [](const WaveGauge& g, const Solver& s) { return g.elevation(s.particles()); })
+      .def("set_reference", &WaveGauge::set_reference)
+      .def_property_readonly("reference", &WaveGauge::reference)
+      .def_property_readonly("name", &WaveGauge::name)
+      .def_property_readonly("x", &WaveGauge::x);
+
+  m.def("registries", [] {
+    return py::dict("kernel"_a = entries<Kernel>(), "neighbour_search"_a = entries<NeighbourSearch>(),
+                    "boundary"_a = entries<Boundary>(), "free_surface"_a = entries<FreeSurfaceDetector>(),
+                    "seabed_motion"_a = entries<SeabedMotion>(), "bed_shape"_a = entries<BedShape>(),
+                    "stabiliser"_a = entries<Stabiliser>());
+  }, "Every registered plug-in by concept, with its parameters.");
+
+  m.def("run",
+        [](const Case& c, const std::filesystem::path& out, int threads,
+           std::function<void(py::dict)> progress) {
+          std::atomic<bool> stop{false};
+          std::optional<py::error_already_set> interrupted;
+          RunOptions o;
+          o.out_dir = out;
+          o.threads = threads;
+          o.stop = &stop;
+          // Called about once a second: the place to notice Ctrl-C and stop cleanly.
+          o.progress = [&](const Progress& p) {
+            if (PyErr_CheckSignals() != 0) {
+              interrupted.emplace();  // takes the pending KeyboardInterrupt off the stack
+              stop = true;
+              return;
+            }
+            if (progress)
+              progress(py::dict("time"_a = p.time, "t_end"_a = p.t_end, "step"_a = p.step,
+                                "particle_steps_per_second"_a = p.particle_steps_per_second,
+                                "eta_seconds"_a = p.eta_seconds));
+          };
+          const RunSummary r = run_case(c, o);
+          if (interrupted) throw *interrupted;  // KeyboardInterrupt, after a clean stop
+          return py::dict("steps"_a = r.steps, "dt"_a = r.dt, "t_end"_a = r.t_end,
+                          "wall_seconds"_a = r.wall_seconds,
+                          "us_per_particle_step"_a = r.us_per_particle_step, "particles"_a = r.particles,
+                          "threads"_a = r.threads, "stopped"_a = r.stopped);
+        },
+        "case"_a, "out"_a, "threads"_a = 0, "progress"_a = nullptr,
+        "Run a case to its end, writing the VTK series, gauges.csv and run.json into `out`.");
+}

@@ -1,0 +1,183 @@
+"""The Python face of the core: cases, registries, stepping, numpy views,
+Python-defined motions, errors."""
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mpe
+
+SOURCE = Path(os.environ.get("MPE_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+
+
+def small_tank(l0=0.004, length=0.3):
+    c = mpe.Case()
+    c.depth = 0.04
+    c.l0 = l0
+    c.add_tank(0.0, length, 0.08)
+    return c
+
+
+def test_registries_list_every_concept_with_parameters():
+    r = mpe.registries()
+    motions = {e["name"]: e for e in r["seabed_motion"]}
+    assert set(motions) == {"translating", "instantaneous", "oscillating", "tabulated"}
+    assert {p["name"] for p in motions["oscillating"]["params"]} >= {"amplitude", "period", "phase"}
+    assert {e["name"] for e in r["bed_shape"]} == {"semi_ellipse", "gaussian", "block"}
+    assert "artificial_viscosity" in {e["name"] for e in r["stabiliser"]}
+
+
+def test_load_case_with_overrides_matches_the_file():
+    c = mpe.load_case(str(SOURCE / "cases" / "demo.toml"), ["time.end=0.2", "body.0.motion.speed=0.5"])
+    assert c.name == "demo"
+    assert c.t_end == 0.2
+    assert c.bodies[0]["motion"] == "instantaneous"
+    assert c.bodies[0]["motion_params"]["speed"] == 0.5
+    assert c.gauges[0][0] == "x7.5h"
+
+
+def test_scene_built_in_python_equals_the_toml_case():
+    text = """
+    [scene]
+    depth = 0.04
+    l0 = 0.004
+    [scene.tank]
+    length = 0.3
+    wall_height = 0.08
+    [[body]]
+    x_center = 0.15
+    [body.shape]
+    type = "semi_ellipse"
+    length = 0.05
+    height = 0.012
+    [body.motion]
+    type = "oscillating"
+    amplitude = 0.01
+    period = 0.5
+    [time]
+    end = 0.1
+    """
+    a = mpe.Simulation(mpe.parse_case(text))
+    c = small_tank()
+    c.add_body(0.15, "semi_ellipse", {"length": 0.05, "height": 0.012}, "oscillating",
+               {"amplitude": 0.01, "period": 0.5})
+    b = mpe.Simulation(c)
+    a.step(20)
+    b.step(20)
+    assert np.array_equal(a.positions, b.positions)
+    assert np.array_equal(a.pressure, b.pressure)
+
+
+def test_arrays_are_views_of_the_live_state():
+    sim = mpe.Simulation(small_tank())
+    n = sim.counts["total"]
+    pos = sim.positions
+    assert pos.shape == (n, 2) and pos.dtype == np.float64
+    assert sim.velocities.shape == (n, 2)
+    assert sim.kind.dtype == np.uint8 and sim.free_surface.dtype == np.uint8
+    assert (sim.kind == 0).sum() == sim.counts["fluid"]
+    assert not pos.flags.writeable
+    before = pos.copy()
+    sim.step(5)
+    assert sim.steps == 5 and math.isclose(sim.time, 5 * sim.dt)
+    # The view taken before stepping shows the new positions: no copy was made.
+    assert not np.array_equal(pos, before)
+    assert np.array_equal(pos, sim.positions)
+    fluid = sim.kind == 0
+    assert np.all(pos[fluid, 1] > 0)
+
+
+class PythonOscillating(mpe.SeabedMotion):
+    """X0 [sin(w t + phi) - sin(phi)], written like the built-in plug-in."""
+
+    def __init__(self, amplitude, period, phase=0.0):
+        super().__init__()
+        self.X0, self.w, self.phi = amplitude, 2 * math.pi / period, phase
+
+    def displacement(self, t):
+        return 0.0 if t <= 0 else self.X0 * (math.sin(self.w * t + self.phi) - math.sin(self.phi))
+
+    def velocity(self, t):
+        return 0.0 if t <= 0 else self.X0 * self.w * math.cos(self.w * t + self.phi)
+
+    def acceleration(self, t):
+        return 0.0 if t <= 0 else -self.X0 * self.w ** 2 * math.sin(self.w * t + self.phi)
+
+    def peak_speed(self):
+        return abs(self.X0 * self.w)
+
+
+def test_python_motion_gives_the_same_gauges_as_the_builtin():
+    def gauges(motion, params):
+        c = small_tank(length=0.4)
+        c.add_body(0.2, "semi_ellipse", {"length": 0.06, "height": 0.016}, motion, params)
+        sim = mpe.Simulation(c)
+        g = mpe.WaveGauge("g", 0.3, c.l0)
+        g.set_reference(g.level(sim))
+        series = []
+        for _ in range(40):
+            sim.step(10)
+            series.append(g.elevation(sim))
+        return series
+
+    builtin = gauges("oscillating", {"amplitude": 0.01, "period": 0.4, "phase": 0.3})
+    python = gauges(PythonOscillating(0.01, 0.4, 0.3), {})
+    assert builtin == python
+    assert max(abs(e) for e in builtin if e is not None) > 1e-4  # the bump did make waves
+
+
+def test_errors_reach_python_with_the_core_message():
+    with pytest.raises(mpe.CaseError, match="physics.nuu"):
+        mpe.parse_case("[physics]\nnuu = 1\n[scene]\ndepth = 0.04\nl0 = 0.004\n[time]\nend = 1\n")
+    c = small_tank()
+    c.dt = 0.01
+    with pytest.raises(mpe.CaseError, match="time.dt"):
+        mpe.Simulation(c)
+    c = small_tank()
+    c.add_body(0.15, "semi_ellipse", {"length": 0.05, "height": 0.01}, "warp", {})
+    with pytest.raises(mpe.CaseError, match="known: instantaneous, oscillating"):
+        mpe.Simulation(c)
+    assert issubclass(mpe.CaseError, ValueError)
+
+
+def test_run_writes_the_output_and_reports_progress(tmp_path):
+    c = small_tank()
+    c.t_end = 0.01
+    c.add_gauge("mid", 0.15)
+    seen = []
+    summary = mpe.run(c, str(tmp_path / "run"), threads=1, progress=seen.append)
+    assert summary["steps"] > 0 and not summary["stopped"]
+    for f in ("particles.pvd", "particles_000000.vtp", "gauges.csv", "run.json"):
+        assert (tmp_path / "run" / f).exists()
+
+
+def test_ctrl_c_stops_a_run_cleanly_and_keeps_the_series(tmp_path):
+    import json
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    script = (
+        "import signal, sys, mpe\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        f"c = mpe.load_case({str(SOURCE / 'cases' / 'demo.toml')!r}, ['time.end=20'])\n"
+        "try:\n"
+        f"    mpe.run(c, {str(out)!r}, threads=1)\n"
+        "except KeyboardInterrupt:\n"
+        "    sys.exit(42)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], env=os.environ.copy())
+    deadline = time.time() + 60
+    while not (out / "particles_000000.vtp").exists() and time.time() < deadline:
+        time.sleep(0.1)
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=60) == 42
+    record = json.loads((out / "run.json").read_text())
+    assert record["stopped"] and not record["failed"]
+    pvd = (out / "particles.pvd").read_text()
+    assert pvd.count("<DataSet") == record["frames"] >= 2
