@@ -21,6 +21,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 find_package(tomlplusplus REQUIRED)
 
+include(GNUInstallDirs)  # before the targets: their install interface uses its paths
 add_subdirectory(libmpe)
 if(MPE_BUILD_PYTHON)
   add_subdirectory(bindings)
@@ -31,7 +32,6 @@ if(MPE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(EXPORT mpeTargets NAMESPACE mpe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
 configure_package_config_file(cmake/mpeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mpeConfig.cmake

@@ -28,6 +28,5 @@ if(MPE_BUILD_CLI)
   target_link_libraries(mpe_still_water PRIVATE libmpe)
 endif()
 
-include(GNUInstallDirs)
 install(TARGETS libmpe EXPORT mpeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/mpe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
