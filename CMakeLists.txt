@@ -22,13 +22,15 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 find_package(tomlplusplus REQUIRED)
 
 include(GNUInstallDirs)  # before the targets: their install interface uses its paths
+if(MPE_BUILD_TESTS)
+  enable_testing()  # before any add_test, bindings/ has one too
+endif()
 add_subdirectory(libmpe)
 if(MPE_BUILD_PYTHON)
   add_subdirectory(bindings)
 endif()
 
 if(MPE_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 
