@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <sstream>
 
 #include "mpe/bed_shape.hpp"
 #include "mpe/operators.hpp"
@@ -17,12 +16,7 @@ namespace {
 
 constexpr int kDim = 2;
 
-std::string fmt(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+std::string fmt(double x) { return to_string(Params::Value(x)); }
 
 }  // namespace
 
