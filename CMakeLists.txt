@@ -34,11 +34,14 @@ if(MPE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-include(CMakePackageConfigHelpers)
-install(EXPORT mpeTargets NAMESPACE mpe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
-configure_package_config_file(cmake/mpeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mpeConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mpeConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mpeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mpeConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
+# The C++ package (find_package(mpe) -> mpe::mpe); not part of a Python wheel.
+if(NOT SKBUILD)
+  include(CMakePackageConfigHelpers)
+  install(EXPORT mpeTargets NAMESPACE mpe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
+  configure_package_config_file(cmake/mpeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mpeConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mpeConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mpeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mpeConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpe)
+endif()

@@ -14,6 +14,12 @@ file(GLOB MPE_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpe/*.py)
 add_custom_command(TARGET _core POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${MPE_PY_SOURCES} ${MPE_PYTHON_DIR}/mpe/)
 
+# pip install . (scikit-build-core): the package is the module and its Python files.
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION mpe)
+  install(FILES ${MPE_PY_SOURCES} DESTINATION mpe)
+endif()
+
 if(MPE_BUILD_TESTS)
   add_test(NAME pytest
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
