@@ -204,9 +204,15 @@ void Solver::build_scene() {
       throw CaseError("body." + std::to_string(b) + " has no particles at l0 = " + fmt(l0) +
                       " (is its shape smaller than l0?)");
   }
+  Vec2 lo_corner(INFINITY, INFINITY), hi_corner(-INFINITY, -INFINITY);
+  for (const Vec2& q : body_points) {
+    lo_corner = lo_corner.cwiseMin(q - Vec2(l0, l0));
+    hi_corner = hi_corner.cwiseMax(q + Vec2(l0, l0));
+  }
   auto near_body = [&](const Vec2& p) {
     for (std::size_t b = 0; b < shapes_.size(); ++b)
       if (shapes_[b]->inside(p.x() - case_.bodies[b].x_center, p.y())) return true;
+    if ((p.array() < lo_corner.array()).any() || (p.array() > hi_corner.array()).any()) return false;
     for (const Vec2& q : body_points)
       if ((q - p).squaredNorm() < 0.5625 * l0 * l0) return true;  // closer than 0.75 l0
     return false;
