@@ -8,6 +8,8 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <atomic>
+#include <cmath>
+#include <limits>
 #include <optional>
 
 #include "mpe/boundary.hpp"
@@ -100,6 +102,36 @@ py::array view(const std::vector<Vec2>& v, py::handle owner) {
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
 }
+
+// The solver with the case's gauges, referenced and sampled as the runner
+// does it, so a scripted run records the series gauges.csv would hold.
+struct Simulation {
+  explicit Simulation(const Case& c)
+      : solver(c), gauges(make_gauges(c, solver.particles())), cadence{c.gauge_interval} {
+    sample();
+  }
+  void step() {
+    solver.step();
+    if (!gauges.empty() && (cadence.interval <= 0 || cadence.due(solver.time()))) sample();
+  }
+  void sample() {
+    if (gauges.empty()) return;
+    times.push_back(solver.time());
+    for (const WaveGauge& g : gauges) {
+      const auto e = g.elevation(solver.particles());
+      elevations.push_back(e ? *e : std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  // Ctrl-C in a scripted loop stops between steps with KeyboardInterrupt.
+  static void check_signals() {
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  }
+
+  Solver solver;
+  std::vector<WaveGauge> gauges;
+  Cadence cadence;
+  std::vector<double> times, elevations;  // elevations: row per sample, NaN = no reading
+};
 
 }  // namespace
 
@@ -202,54 +234,77 @@ PYBIND11_MODULE(_core, m) {
   m.def("parse_case", &parse_case, "text"_a, "overrides"_a = std::vector<std::string>{},
         "source"_a = "case");
 
-  py::class_<Solver>(m, "Simulation", "The MPE solver on a case's scene (built on construction).")
+  py::class_<Simulation>(m, "Simulation", "The MPE solver on a case's scene (built on construction), "
+                                          "with the case's gauges sampled as a run samples them.")
       .def(py::init<const Case&>(), "case"_a)
-      .def("step", [](Solver& s, long n) {
-             for (long k = 0; k < n; ++k) s.step();
+      .def("step", [](Simulation& s, long n) {
+             for (long k = 0; k < n; ++k) {
+               s.step();
+               Simulation::check_signals();
+             }
            }, "n"_a = 1, "Advance n time steps.")
-      .def("advance", [](Solver& s, double duration) {
-             const double end = s.time() + duration;
-             while (s.time() < end - 1e-12) s.step();
+      .def("advance", [](Simulation& s, double duration) {
+             const double end = s.solver.time() + duration;
+             while (s.solver.time() < end - 1e-12) {
+               s.step();
+               Simulation::check_signals();
+             }
            }, "duration"_a, "Advance by at least `duration` seconds (whole steps).")
-      .def_property_readonly("time", &Solver::time)
-      .def_property_readonly("steps", &Solver::steps)
-      .def_property_readonly("dt", &Solver::dt)
-      .def_property_readonly("dt_limit", &Solver::dt_limit)
-      .def_property_readonly("sound_speed", [](const Solver& s) { return s.context().sound_speed; })
+      .def_property_readonly("time", [](const Simulation& s) { return s.solver.time(); })
+      .def_property_readonly("steps", [](const Simulation& s) { return s.solver.steps(); })
+      .def_property_readonly("dt", [](const Simulation& s) { return s.solver.dt(); })
+      .def_property_readonly("dt_limit", [](const Simulation& s) { return s.solver.dt_limit(); })
+      .def_property_readonly("sound_speed", [](const Simulation& s) { return s.solver.context().sound_speed; })
       .def_property_readonly("positions", [](py::object self) {
-        return view(self.cast<const Solver&>().particles().position, self);
+        return view(self.cast<const Simulation&>().solver.particles().position, self);
       }, "(N, 2) float64 view, m")
       .def_property_readonly("velocities", [](py::object self) {
-        return view(self.cast<const Solver&>().particles().velocity, self);
+        return view(self.cast<const Simulation&>().solver.particles().velocity, self);
       }, "(N, 2) float64 view, m/s")
       .def_property_readonly("pressure", [](py::object self) {
-        return view(self.cast<const Solver&>().particles().pressure, self);
+        return view(self.cast<const Simulation&>().solver.particles().pressure, self);
       }, "(N,) float64 view, Pa")
       .def_property_readonly("number_density", [](py::object self) {
-        return view(self.cast<const Solver&>().particles().number_density, self);
+        return view(self.cast<const Simulation&>().solver.particles().number_density, self);
       })
       .def_property_readonly("kind", [](py::object self) {
-        const auto& k = self.cast<const Solver&>().particles().kind;
+        const auto& k = self.cast<const Simulation&>().solver.particles().kind;
         static_assert(sizeof(Kind) == 1);
         const auto& bytes = reinterpret_cast<const std::vector<std::uint8_t>&>(k);
         return view(bytes, self);
       }, "(N,) uint8 view: 0 fluid, 1 wall, 2 dummy, 3 msd")
       .def_property_readonly("free_surface", [](py::object self) {
-        return view(self.cast<const Solver&>().particles().free_surface, self);
+        return view(self.cast<const Simulation&>().solver.particles().free_surface, self);
       }, "(N,) uint8 view, 1 on the free surface")
-      .def_property_readonly("counts", [](const Solver& s) {
-        const auto c = s.counts();
+      .def_property_readonly("counts", [](const Simulation& s) {
+        const auto c = s.solver.counts();
         return py::dict("fluid"_a = c.fluid, "wall"_a = c.wall, "dummy"_a = c.dummy, "msd"_a = c.msd,
                         "total"_a = c.total);
       })
-      .def_property_readonly("lattice", [](const Solver& s) {
-        return py::dict("n0"_a = s.lattice().n0, "lambda"_a = s.lattice().lambda, "m0"_a = s.lattice().m0);
+      .def_property_readonly("lattice", [](const Simulation& s) {
+        const Lattice& l = s.solver.lattice();
+        return py::dict("n0"_a = l.n0, "lambda"_a = l.lambda, "m0"_a = l.m0);
+      })
+      .def_property_readonly("gauge_names", [](const Simulation& s) {
+        std::vector<std::string> names;
+        for (const WaveGauge& g : s.gauges) names.push_back(g.name());
+        return names;
+      })
+      .def_property_readonly("_gauge_times", [](const Simulation& s) {
+        return py::array_t<double>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(s.times.size())}, s.times.data());
+      })
+      .def_property_readonly("_gauge_elevations", [](const Simulation& s) {
+        const auto rows = static_cast<py::ssize_t>(s.times.size());
+        const auto cols = static_cast<py::ssize_t>(s.gauges.size());
+        return py::array_t<double>({rows, cols}, s.elevations.data());
       });
 
   py::class_<WaveGauge>(m, "WaveGauge", "Surface elevation at x (method.md §9); None: no valid reading.")
       .def(py::init<std::string, double, double>(), "name"_a, "x"_a, "l0"_a)
-      .def("level", [](const WaveGauge& g, const Solver& s) { return g.level(s.particles()); })
-      .def("elevation", [](const WaveGauge& g, const Solver& s) { return g.elevation(s.particles()); })
+      .def("level", [](const WaveGauge& g, const Simulation& s) { return g.level(s.solver.particles()); })
+      .def("elevation", [](const WaveGauge& g, const Simulation& s) {
+             return g.elevation(s.solver.particles());
+           })
       .def("set_reference", &WaveGauge::set_reference)
       .def_property_readonly("reference", &WaveGauge::reference)
       .def_property_readonly("name", &WaveGauge::name)
@@ -262,7 +317,7 @@ PYBIND11_MODULE(_core, m) {
                     "stabiliser"_a = entries<Stabiliser>());
   }, "Every registered plug-in by concept, with its parameters.");
 
-  m.def("run",
+  m.def("_run",
         [](const Case& c, const std::filesystem::path& out, int threads,
            std::function<void(py::dict)> progress) {
           std::atomic<bool> stop{false};

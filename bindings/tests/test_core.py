@@ -179,5 +179,9 @@ def test_ctrl_c_stops_a_run_cleanly_and_keeps_the_series(tmp_path):
     assert proc.wait(timeout=60) == 42
     record = json.loads((out / "run.json").read_text())
     assert record["stopped"] and not record["failed"]
-    pvd = (out / "particles.pvd").read_text()
-    assert pvd.count("<DataSet") == record["frames"] >= 2
+    # The series written so far is valid: every frame reads, the gauges too.
+    run = mpe.open_run(out)
+    assert len(run) == record["frames"] >= 2
+    for i in range(len(run)):
+        assert run.frame(i).n_points == record["particles"]["total"]
+    assert len(run.gauges) >= len(run) and np.all(np.diff(run.gauges.t) > 0)

@@ -1,5 +1,6 @@
 #include "mpe/gauge.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -30,6 +31,35 @@ std::optional<double> WaveGauge::level(const Particles& p) const {
   const double span = right_x - left_x;  // > 0: left_x <= x_g < right_x
   const double s = (x_ - left_x) / span;
   return left_y + s * (right_y - left_y);
+}
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+}  // namespace
+
+std::vector<WaveGauge> make_gauges(const Case& c, const Particles& p) {
+  std::vector<WaveGauge> gauges;
+  std::vector<std::optional<double>> level0;
+  std::vector<double> readable;
+  for (const GaugeSpec& g : c.gauges) {
+    gauges.emplace_back(g.name, g.x, c.l0);
+    level0.push_back(gauges.back().level(p));
+    if (level0.back()) readable.push_back(*level0.back());
+  }
+  const double fallback = readable.empty() ? c.depth : median(readable);
+  for (std::size_t i = 0; i < gauges.size(); ++i)
+    gauges[i].set_reference(level0[i] ? *level0[i] : fallback);
+  return gauges;
+}
+
+bool Cadence::due(double t) {
+  if (interval <= 0 || t < next * interval - 1e-12) return false;
+  next = static_cast<long>(std::floor((t + 1e-12) / interval)) + 1;
+  return true;
 }
 
 }  // namespace mpe

@@ -272,24 +272,6 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   if (ec) throw RunError("cannot rename '" + tmp.string() + "': " + ec.message());
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
-// Event times on a grid k * interval: due once time has reached the next
-// multiple; several multiples crossed in one step give one event.
-struct Cadence {
-  double interval;
-  long next = 1;
-  bool due(double t) {
-    if (interval <= 0 || t < next * interval - 1e-12) return false;
-    next = static_cast<long>(std::floor((t + 1e-12) / interval)) + 1;
-    return true;
-  }
-};
-
 }  // namespace
 
 RunSummary run_case(const Case& c, const RunOptions& options) {
@@ -301,25 +283,9 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
   Solver solver(c);
   const Particles& p = solver.particles();
 
-  std::vector<WaveGauge> gauges;
+  const std::vector<WaveGauge> gauges = make_gauges(c, p);
   std::vector<std::string> names;
-  for (const GaugeSpec& g : c.gauges) {
-    gauges.emplace_back(g.name, g.x, c.l0);
-    names.push_back(g.name);
-  }
-  // The reference is the settled level at t = 0. A gauge that cannot read
-  // then borrows the median of the others, else the still-water depth.
-  {
-    std::vector<std::optional<double>> level0;
-    std::vector<double> readable;
-    for (const WaveGauge& g : gauges) {
-      level0.push_back(g.level(p));
-      if (level0.back()) readable.push_back(*level0.back());
-    }
-    const double fallback = readable.empty() ? c.depth : median(readable);
-    for (std::size_t i = 0; i < gauges.size(); ++i)
-      gauges[i].set_reference(level0[i] ? *level0[i] : fallback);
-  }
+  for (const WaveGauge& g : gauges) names.push_back(g.name());
 
   // Unknown output fields are a CaseError here, still before the directory exists.
   VtkSeries series(options.out_dir, c.fields);

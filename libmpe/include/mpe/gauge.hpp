@@ -4,7 +4,9 @@
 // cannot read says so (no value), never invents one.
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "mpe/case.hpp"
 #include "mpe/particles.hpp"
 
 namespace mpe {
@@ -29,6 +31,20 @@ class WaveGauge {
  private:
   std::string name_;
   double x_, l0_, reference_ = 0;
+};
+
+// The case's gauges, each referenced to the level it reads in `p` (the
+// settled start). A gauge that cannot read then borrows the median of the
+// others, else the still-water depth.
+std::vector<WaveGauge> make_gauges(const Case& c, const Particles& p);
+
+// Event times on a grid k * interval (s): due once time has reached the next
+// multiple; several multiples crossed in one step give one event. An
+// interval <= 0 is never due.
+struct Cadence {
+  double interval;
+  long next = 1;
+  bool due(double t);
 };
 
 }  // namespace mpe
