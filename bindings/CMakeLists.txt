@@ -10,9 +10,17 @@ set(MPE_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
 pybind11_add_module(_core module.cpp)
 target_link_libraries(_core PRIVATE libmpe)
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MPE_PYTHON_DIR}/mpe)
+# The package's Python files, copied whenever one changes.
 file(GLOB MPE_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpe/*.py)
-add_custom_command(TARGET _core POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${MPE_PY_SOURCES} ${MPE_PYTHON_DIR}/mpe/)
+set(MPE_PY_COPIES)
+foreach(f ${MPE_PY_SOURCES})
+  get_filename_component(name ${f} NAME)
+  add_custom_command(OUTPUT ${MPE_PYTHON_DIR}/mpe/${name}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${MPE_PYTHON_DIR}/mpe/${name}
+    DEPENDS ${f})
+  list(APPEND MPE_PY_COPIES ${MPE_PYTHON_DIR}/mpe/${name})
+endforeach()
+add_custom_target(mpe_python_files ALL DEPENDS ${MPE_PY_COPIES})
 
 # pip install . (scikit-build-core): the package is the module and its Python files.
 if(SKBUILD)

@@ -6,7 +6,9 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libnanoflann-dev libvtk9-dev catch2 libtomlplusplus-dev
-  zlib1g-dev pybind11-dev python3 python3-dev
+  zlib1g-dev pybind11-dev python3 python3-dev python3-venv
+  # Mesa's EGL: off-screen snapshots (mpe.plot) without an X server
+  libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1
 )
 
 SUDO=""
@@ -24,14 +26,17 @@ apt_install() {
 apt_install "${packages[@]}"
 
 # Python side, for the interpreter on PATH (the one CMake builds the module
-# for): numpy and pytest from PyPI, or from Debian where pip may not install
-# into the system Python (PEP 668).
-if ! python3 -c "import numpy, pytest" 2>/dev/null; then
+# for): numpy, pyvista (with pip's VTK), matplotlib and pytest from PyPI.
+# Where the system Python refuses pip (PEP 668), Debian's own packages serve
+# what they can and pip adds pyvista beside them.
+if ! python3 -c "import numpy, pytest, matplotlib, pyvista" 2>/dev/null; then
   stdlib=$(python3 -c 'import sysconfig; print(sysconfig.get_path("stdlib"))')
-  if [ -e "$stdlib/EXTERNALLY-MANAGED" ] || ! python3 -m pip --version >/dev/null 2>&1; then
-    apt_install python3-dev python3-numpy python3-pytest
+  if [ -e "$stdlib/EXTERNALLY-MANAGED" ]; then
+    apt_install python3-pip python3-numpy python3-pytest python3-matplotlib
+    python3 -m pip install --quiet --disable-pip-version-check --break-system-packages pyvista
   else
-    python3 -m pip install --quiet --disable-pip-version-check numpy pytest
+    python3 -m pip --version >/dev/null 2>&1 || apt_install python3-pip
+    python3 -m pip install --quiet --disable-pip-version-check numpy pyvista matplotlib pytest
   fi
 fi
 echo "setup: all build dependencies present"

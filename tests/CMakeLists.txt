@@ -18,3 +18,12 @@ add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+
+# pip install . into a fresh venv, then the README's first Python script.
+if(MPE_BUILD_PYTHON)
+  add_test(NAME pip_install_readme_example
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pip_install.py ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/pip_install)
+  set_tests_properties(pip_install_readme_example PROPERTIES TIMEOUT 900
+    ENVIRONMENT "OMP_NUM_THREADS=1;CMAKE_BUILD_PARALLEL_LEVEL=2")
+endif()

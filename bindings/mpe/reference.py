@@ -1,0 +1,462 @@
+"""Reference solutions the project computes itself (numpy only).
+
+Everything is SI (m, s); ``g`` defaults to 9.81 m/s^2. The still water depth is
+``h``, the flat bed is ``y = 0`` and ``eta`` is the free-surface elevation above
+``y = h``. The bed is raised by ``b(x, t) = f(x - x_c - X(t))``, where ``f`` is
+the body shape (height in m at distance ``s`` from the body centre), ``x_c``
+the initial body centre and ``X(t)`` the body displacement with ``X(0) = 0``
+(the body is at rest before ``t = 0``).
+
+Linear (Hammack-type) theory, method.md section 10: with
+``omega^2 = g k tanh(k h)`` and ``b_hat(k, t) = F(k) exp(-i k (x_c + X(t)))``,
+``F(k) = int f(s) exp(-i k s) ds``::
+
+    eta_hat(k, t) = int_0^t [d_tau b_hat(k, tau) / cosh(k h)] cos(omega (t - tau)) dtau
+    eta(x, t)     = (1 / 2 pi) int eta_hat(k, t) exp(i k x) dk
+
+Contents
+  * linear_translating_gaussian: the closed form for a Gaussian started
+    impulsively to constant speed (method.md section 10);
+  * linear_moving_bed: any shape, any motion history (quadrature in tau and k);
+  * shapes gaussian / semi_ellipse / block and motions instantaneous /
+    oscillating with the conventions of the C++ plug-ins;
+  * shallow_water_amplitudes: long-wave limit of the translating-bed response;
+  * dispersion_wavenumber, wavelength: linear dispersion relation;
+  * solitary_wave_speed, solitary_wave_profile: KdV solitary wave;
+  * crest_trough: extrema of a profile in a window (validation tables).
+
+Quadrature notes. The k integrand, extended to k < 0 by Hermitian symmetry, is
+smooth (omega(k) = k c(k) is odd and analytic), so the trapezoid rule on
+``[0, k_max]`` with half weight at ``k = 0`` is spectrally accurate; its only
+error is aliasing: the result is periodic in x with period ``2 pi / dk``, so the
+default ``dk`` makes that period well beyond the evaluated x range plus the
+region the waves can have reached (``sqrt(g h) t``, the largest linear group
+speed, or the body travel, plus the body half-width). ``k_max`` is where
+``|k F(k)| / cosh(k h)`` has fallen below ``1e-13`` of its maximum.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "BedShape", "Motion",
+    "gaussian", "semi_ellipse", "block", "shape_fourier",
+    "instantaneous", "oscillating",
+    "linear_translating_gaussian", "linear_moving_bed",
+    "shallow_water_amplitudes",
+    "dispersion_wavenumber", "wavelength",
+    "solitary_wave_speed", "solitary_wave_profile",
+    "crest_trough",
+]
+
+G = 9.81
+_KMAX_TOL = 1e-13       # relative size of |k F| / cosh(kh) at the k cut-off
+_CHUNK = 2_000_000      # largest temporary array (elements) in the quadratures
+
+
+# --------------------------------------------------------------------------
+# Bed shapes
+# --------------------------------------------------------------------------
+class BedShape:
+    """A bed shape: ``shape(s)`` is the height (m) at distance ``s`` from the
+    body centre; ``half_width`` bounds its support; ``fourier(k)`` returns
+    ``F(k) = int f(s) exp(-i k s) ds`` (analytic or accurate quadrature)."""
+
+    def __init__(self, height, half_width, fourier, name="shape"):
+        self._height = height
+        self.half_width = float(half_width)
+        self._fourier = fourier
+        self.name = name
+
+    def __call__(self, s):
+        return self._height(np.asarray(s, dtype=float))
+
+    def fourier(self, k):
+        return self._fourier(np.asarray(k, dtype=float))
+
+    def __repr__(self):
+        return f"<BedShape {self.name}>"
+
+
+def gaussian(amplitude, beta):
+    """Gaussian hump ``f(s) = A exp(-beta s^2)`` (Michele et al. 2022).
+
+    ``F(k) = A sqrt(pi / beta) exp(-k^2 / (4 beta))``. Unlike the C++ plug-in,
+    which truncates the body where ``f < l0 / 2``, this one is not truncated.
+    """
+    A, beta = float(amplitude), float(beta)
+    if beta <= 0:
+        raise ValueError("beta must be > 0")
+    return BedShape(lambda s: A * np.exp(-beta * s * s),
+                    math.sqrt(math.log(1e13) / beta),   # f < 1e-13 A beyond
+                    lambda k: (A * math.sqrt(math.pi / beta)
+                               * np.exp(-k * k / (4 * beta))).astype(complex),
+                    f"gaussian(A={A:g}, beta={beta:g})")
+
+
+def semi_ellipse(length, height):
+    """Semi-elliptical bump ``f(s) = height sqrt(1 - (2 s / length)^2)`` for
+    ``|s| < length / 2`` (Lee, Yates & Wu 1989; the C++ ``semi_ellipse``).
+
+    ``F(k) = pi a b J1(k a) / (k a)`` with ``a = length / 2``, evaluated as
+    ``a b int_{-pi/2}^{pi/2} cos^2(th) exp(-i k a sin th) dth`` (substitution
+    ``s = a sin th``): a smooth periodic integrand, so the trapezoid rule on
+    enough points is exact to rounding."""
+    a, b = 0.5 * float(length), float(height)
+    if a <= 0 or b <= 0:
+        raise ValueError("length and height must be > 0")
+
+    def f(s):
+        q = 2 * s / float(length)
+        return np.where(np.abs(q) < 1, b * np.sqrt(np.clip(1 - q * q, 0, None)), 0.0)
+
+    def F(k):
+        k = np.asarray(k, dtype=float)
+        n = int(max(64, 2 * np.max(np.abs(k), initial=0.0) * a + 64))
+        th = (np.arange(2 * n) + 0.5) * (math.pi / (2 * n)) - 0.5 * math.pi  # midpoints
+        w = a * b * (math.pi / (2 * n)) * np.cos(th) ** 2
+        # the integrand over th in [-pi/2, pi/2] extends to a smooth
+        # pi-periodic one (cos^2 and sin are continued by symmetry), so the
+        # midpoint rule converges spectrally. Only the real part survives.
+        out = np.empty(k.shape, dtype=complex)
+        flat, res = k.ravel(), out.ravel()
+        step = max(1, _CHUNK // th.size)
+        for i in range(0, flat.size, step):
+            kk = flat[i:i + step, None]
+            res[i:i + step] = (w * np.cos(kk * a * np.sin(th))).sum(axis=1)
+        return out
+
+    return BedShape(f, a, F, f"semi_ellipse(L={2 * a:g}, b={b:g})")
+
+
+def block(length, height):
+    """Rectangular block ``f(s) = height`` for ``|s| <= length / 2`` (the C++
+    ``block``). ``F(k) = 2 height sin(k L / 2) / k``."""
+    w, hb = 0.5 * float(length), float(height)
+    if w <= 0 or hb <= 0:
+        raise ValueError("length and height must be > 0")
+    return BedShape(lambda s: np.where(np.abs(s) <= w, hb, 0.0), w,
+                    lambda k: (2 * hb * w * np.sinc(k * w / math.pi)).astype(complex),
+                    f"block(L={2 * w:g}, h={hb:g})")
+
+
+def shape_fourier(shape, k, half_width=None, n=None):
+    """``F(k) = int f(s) exp(-i k s) ds`` of a bed shape.
+
+    Uses ``shape.fourier`` if the shape has one, otherwise the trapezoid rule
+    on ``n`` points over ``[-half_width, half_width]`` (``half_width`` from the
+    shape or the argument). The default ``n`` puts at least 20 points per
+    wavelength of the largest ``k`` and at least 4001 points; a shape with a
+    jump or a kink converges only as ``O(ds^2)`` then."""
+    k = np.asarray(k, dtype=float)
+    if hasattr(shape, "fourier"):
+        return np.asarray(shape.fourier(k), dtype=complex)
+    hw = half_width if half_width is not None else getattr(shape, "half_width", None)
+    if hw is None:
+        raise ValueError("a plain callable shape needs half_width")
+    kmax = float(np.max(np.abs(k), initial=0.0))
+    if n is None:
+        n = int(max(4001, math.ceil(2 * hw * kmax * 20 / (2 * math.pi)) + 1))
+    s = np.linspace(-hw, hw, n)
+    w = np.full(n, s[1] - s[0])
+    w[[0, -1]] *= 0.5
+    fw = np.asarray(shape(s), dtype=float) * w
+    out = np.empty(k.shape, dtype=complex)
+    flat, res = k.ravel(), out.ravel()
+    step = max(1, _CHUNK // n)
+    for i in range(0, flat.size, step):
+        res[i:i + step] = np.exp(-1j * flat[i:i + step, None] * s) @ fw
+    return out
+
+
+# --------------------------------------------------------------------------
+# Motions
+# --------------------------------------------------------------------------
+class Motion:
+    """A motion law: ``displacement(t)`` = X(t) (m), ``velocity(t)`` = u(t)
+    (m/s), both 0 for ``t <= 0``; ``breaks`` lists the times where the motion is
+    not smooth; ``timescale`` is a time over which it changes appreciably."""
+
+    def __init__(self, displacement, velocity, breaks=(), timescale=None, name="motion"):
+        self.displacement = displacement
+        self.velocity = velocity
+        self.breaks = tuple(breaks)
+        self.timescale = timescale
+        self.name = name
+
+    def __repr__(self):
+        return f"<Motion {self.name}>"
+
+
+def instantaneous(speed):
+    """Impulsive start to constant speed U: ``X = U t``, ``u = U`` for t > 0."""
+    U = float(speed)
+    return Motion(lambda t: np.where(np.asarray(t) > 0, U * np.asarray(t, dtype=float), 0.0),
+                  lambda t: np.where(np.asarray(t) > 0, U, 0.0),
+                  name=f"instantaneous(U={U:g})")
+
+
+def oscillating(amplitude, period, phase=0.0):
+    """Oscillating MSD (the C++ ``oscillating``):
+    ``X(t) = X0 [sin(w t + phi) - sin(phi)]``, ``w = 2 pi / period``, for t > 0,
+    so ``X(0) = 0`` and ``u(0+) = X0 w cos(phi)``."""
+    X0, w, phi = float(amplitude), 2 * math.pi / float(period), float(phase)
+
+    def X(t):
+        t = np.asarray(t, dtype=float)
+        return np.where(t > 0, X0 * (np.sin(w * t + phi) - math.sin(phi)), 0.0)
+
+    def u(t):
+        t = np.asarray(t, dtype=float)
+        return np.where(t > 0, X0 * w * np.cos(w * t + phi), 0.0)
+
+    return Motion(X, u, timescale=1.0 / w, name=f"oscillating(X0={X0:g}, T={period:g}, phi={phi:g})")
+
+
+# --------------------------------------------------------------------------
+# Linear theory
+# --------------------------------------------------------------------------
+def _omega(k, h, g):
+    return np.sqrt(g * k * np.tanh(k * h))
+
+
+def _sech(z):
+    z = np.abs(z)
+    e = np.exp(-z)
+    return 2 * e / (1 + e * e)
+
+
+def _kmax_from_envelope(envelope, k_hi):
+    """Largest k at which envelope(k) >= _KMAX_TOL * max(envelope) on [0, k_hi]."""
+    k = np.linspace(0.0, k_hi, 2001)
+    e = np.abs(envelope(k))
+    big = np.nonzero(e >= _KMAX_TOL * e.max())[0]
+    return float(k[min(big[-1] + 1, k.size - 1)]) if big.size else float(k_hi)
+
+
+def _n_k(k_max, x_extent):
+    """Trapezoid points so that the x period 2 pi / dk is >= 2 x_extent."""
+    dk = 2 * math.pi / (2.0 * x_extent)
+    return int(max(257, math.ceil(k_max / dk) + 1))
+
+
+def _trapezoid_k(k_max, n_k):
+    k = np.linspace(0.0, k_max, n_k)
+    w = np.full(n_k, k[1] - k[0])
+    w[[0, -1]] *= 0.5
+    return k, w
+
+
+def linear_translating_gaussian(x, t, *, A, beta, h, u, x_c, g=G, k_max=None, n_k=None):
+    """Linear free surface eta(x) (m) at time t over a Gaussian bed
+    ``A exp(-beta (x - x_c - u t)^2)`` started from rest at t = 0 to speed u.
+
+    Closed form of method.md section 10, with ``X = x - x_c`` measured from the
+    INITIAL bump centre::
+
+        eta = (u t / 2 pi) int_0^inf [k F / cosh kh] {
+                  sin(kX + (omega - k u) t/2) sinc((omega + k u) t/2)
+                + sin(kX - (omega + k u) t/2) sinc((k u - omega) t/2) } dk
+
+    ``F(k) = A sqrt(pi / beta) exp(-k^2 / 4 beta)``. Trapezoid rule in k; the
+    defaults for ``k_max`` and ``n_k`` adapt to beta, h, t and the x range (see
+    the module notes). Returns zeros for ``t <= 0``.
+    """
+    x = np.asarray(x, dtype=float)
+    if t <= 0 or u == 0:
+        return np.zeros_like(x)
+    c0 = math.sqrt(g * h)
+    if k_max is None:
+        k_max = _kmax_from_envelope(
+            lambda k: k * np.exp(-k * k / (4 * beta)) * _sech(k * h),
+            math.sqrt(4 * beta * math.log(1e15)) + 1.0)
+    hw = math.sqrt(math.log(1e13) / beta)
+    X = x - x_c
+    if n_k is None:
+        reach = max(c0, abs(u)) * t + hw + 10 * h
+        n_k = _n_k(k_max, np.max(np.abs(X), initial=0.0) + reach)
+    k, wk = _trapezoid_k(k_max, n_k)
+    om = _omega(k, h, g)
+    amp = wk * k * A * math.sqrt(math.pi / beta) * np.exp(-k * k / (4 * beta)) * _sech(k * h)
+    p1, s1 = (om - k * u) * t / 2, amp * np.sinc((om + k * u) * t / (2 * math.pi))
+    p2, s2 = -(om + k * u) * t / 2, amp * np.sinc((k * u - om) * t / (2 * math.pi))
+    out = np.empty(X.shape)
+    flat, res = X.ravel(), out.ravel()
+    step = max(1, _CHUNK // n_k)
+    for i in range(0, flat.size, step):
+        kx = flat[i:i + step, None] * k
+        res[i:i + step] = np.sin(kx + p1) @ s1 + np.sin(kx + p2) @ s2
+    return out * (u * t / (2 * math.pi))
+
+
+def _gauss_panels(t, n_panels, breaks=()):
+    """Composite 8-point Gauss-Legendre nodes and weights on [0, t]."""
+    edges = np.linspace(0.0, t, n_panels + 1)
+    extra = [b for b in breaks if 0 < b < t]
+    if extra:
+        edges = np.unique(np.concatenate([edges, extra]))
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    a, b = edges[:-1, None], edges[1:, None]
+    nodes = 0.5 * (a + b) + 0.5 * (b - a) * xg
+    weights = 0.5 * (b - a) * wg
+    return nodes.ravel(), weights.ravel()
+
+
+def linear_moving_bed(x, t, *, shape, h, x_c, displacement=None, velocity=None, motion=None,
+                      g=G, half_width=None, k_max=None, n_k=None, n_panels=None,
+                      breaks=None, timescale=None):
+    """Linear free surface eta(x) (m) at time t over a bed ``shape`` moved
+    rigidly by ``X(tau)`` from its initial centre ``x_c`` (at rest for tau <= 0).
+
+    ``eta_hat(k, t) = -i k F(k) / cosh(kh) e^{-i k x_c}
+    int_0^t u(tau) e^{-i k X(tau)} cos(omega (t - tau)) dtau`` (the bed time
+    derivative of method.md section 10 written out), and
+    ``eta = (1/pi) Re int_0^inf eta_hat e^{i k x} dk`` (real bed: Hermitian).
+
+    shape: a :class:`BedShape` (``gaussian``, ``semi_ellipse``, ``block``) or a
+        callable f(s) with ``half_width`` given; F(k) by quadrature then.
+    displacement, velocity: callables X(tau), u(tau) (X(0) = 0, u = dX/dtau),
+        or ``motion`` = a :class:`Motion` (``instantaneous``, ``oscillating``).
+    The tau integral uses 8-point Gauss-Legendre panels (nodes avoid the
+    impulsive start at tau = 0); the default panel count keeps the largest
+    phase rate ``omega(k_max) + k_max max|u|`` below 2 rad per panel and puts
+    at least 8 panels per ``timescale`` of the motion; ``breaks`` are times
+    where the motion is not smooth (panel edges are put there).
+    """
+    x = np.asarray(x, dtype=float)
+    if motion is not None:
+        displacement = displacement or motion.displacement
+        velocity = velocity or motion.velocity
+        breaks = motion.breaks if breaks is None else breaks
+        timescale = motion.timescale if timescale is None else timescale
+    if displacement is None or velocity is None:
+        raise ValueError("give displacement and velocity, or motion")
+    breaks = () if breaks is None else breaks
+    if t <= 0:
+        return np.zeros_like(x)
+    c0 = math.sqrt(g * h)
+    hw = half_width if half_width is not None else getattr(shape, "half_width", None)
+    if hw is None:
+        raise ValueError("a plain callable shape needs half_width")
+
+    def F(k):
+        return shape_fourier(shape, k, half_width=hw)
+
+    if k_max is None:
+        k_hi = math.log(2 / _KMAX_TOL) / h     # 1/cosh(kh) alone is below tol
+        k_max = _kmax_from_envelope(lambda k: k * np.abs(F(k)) * _sech(k * h), k_hi)
+    # motion sampled on a fine grid: travel, speed range
+    ts = np.linspace(0.0, t, 4097)[1:]
+    Xs = np.asarray(displacement(ts), dtype=float) * np.ones_like(ts)
+    us = np.asarray(velocity(ts), dtype=float) * np.ones_like(ts)
+    travel, umax = float(np.max(np.abs(Xs), initial=0.0)), float(np.max(np.abs(us), initial=0.0))
+    if umax == 0:
+        return np.zeros_like(x)
+    X = x - x_c
+    if n_k is None:
+        reach = max(c0 * t, travel) + hw + 10 * h
+        n_k = _n_k(k_max, np.max(np.abs(X), initial=0.0) + reach)
+    k, wk = _trapezoid_k(k_max, n_k)
+    if n_panels is None:
+        rate = float(_omega(k_max, h, g)) + k_max * umax
+        n_panels = int(max(16, math.ceil(rate * t / 2.0)))
+        if timescale:
+            n_panels = max(n_panels, int(math.ceil(8 * t / timescale)))
+    tau, wt = _gauss_panels(t, n_panels, breaks)
+    Xt = np.asarray(displacement(tau), dtype=float) * np.ones_like(tau)
+    ut = np.asarray(velocity(tau), dtype=float) * np.ones_like(tau) * wt
+    om = _omega(k, h, g)
+    # I(k) = int u e^{-i k X} cos(omega (t - tau)) dtau, chunked over k
+    I = np.empty(k.size, dtype=complex)
+    step = max(1, _CHUNK // tau.size)
+    for i in range(0, k.size, step):
+        kk, oo = k[i:i + step, None], om[i:i + step, None]
+        I[i:i + step] = (np.exp(-1j * kk * Xt) * np.cos(oo * (t - tau))) @ ut
+    coef = wk * (-1j) * k * F(k) * _sech(k * h) * I / math.pi
+    out = np.empty(X.shape)
+    flat, res = X.ravel(), out.ravel()
+    step = max(1, _CHUNK // n_k)
+    for i in range(0, flat.size, step):
+        res[i:i + step] = (np.exp(1j * flat[i:i + step, None] * k) @ coef).real
+    return out
+
+
+def shallow_water_amplitudes(Fr, A):
+    """Long-wave (kh -> 0) amplitudes of the linear response to a bed bump of
+    height A started impulsively to Froude number ``Fr = u / sqrt(g h)``.
+
+    Returns ``(bound, right, left)``: the bound wave over the body
+    ``Fr^2 / (Fr^2 - 1) A`` (a depression for Fr < 1), the free wave ahead
+    ``Fr / (2 (1 - Fr)) A`` and the free wave behind ``-Fr / (2 (1 + Fr)) A``
+    (for u > 0; they sum to zero, as the surface starts flat). Each wave has the
+    bed profile's shape. From ``eta_tt - g h eta_xx = b_tt`` with ``eta = 0``,
+    ``eta_t = b_t`` at t = 0+. Singular at Fr = 1.
+    """
+    Fr = float(Fr)
+    return (Fr * Fr / (Fr * Fr - 1) * A, Fr / (2 * (1 - Fr)) * A, -Fr / (2 * (1 + Fr)) * A)
+
+
+# --------------------------------------------------------------------------
+# Dispersion relation
+# --------------------------------------------------------------------------
+def dispersion_wavenumber(omega, h, g=G):
+    """Wavenumber k (1/m) with ``omega^2 = g k tanh(k h)``, vectorised.
+
+    Newton on ``y tanh y = omega^2 h / g`` (y = k h) from Eckart's
+    approximation; converges to rounding for every kh. ``omega = 0`` gives 0;
+    the sign of omega is ignored.
+    """
+    om = np.abs(np.asarray(omega, dtype=float))
+    K = om * om * h / g
+    with np.errstate(divide="ignore", invalid="ignore"):
+        y = np.where(K > 0, K / np.sqrt(np.tanh(np.maximum(K, 1e-300))), 0.0)
+        y = np.where(K < 1e-8, np.sqrt(K), y)    # shallow: y^2 ~ K
+        for _ in range(50):
+            th = np.tanh(y)
+            s = _sech(y)
+            fp = th + y * s * s
+            dy = np.where(fp > 0, (y * th - K) / np.where(fp > 0, fp, 1.0), 0.0)
+            y = np.maximum(y - dy, 0.5 * y)
+            if np.all(np.abs(dy) <= 1e-15 * np.maximum(y, 1e-300)):
+                break
+    k = y / h
+    return float(k) if np.ndim(k) == 0 else k
+
+
+def wavelength(period, h, g=G):
+    """Linear wavelength (m) of waves of the given period (s) in depth h."""
+    return 2 * np.pi / dispersion_wavenumber(2 * np.pi / np.asarray(period, dtype=float), h, g)
+
+
+# --------------------------------------------------------------------------
+# KdV solitary wave
+# --------------------------------------------------------------------------
+def solitary_wave_speed(a, h, g=G):
+    """KdV solitary wave speed ``sqrt(g h) (1 + a / (2 h))`` for amplitude a."""
+    return math.sqrt(g * h) * (1 + a / (2 * h))
+
+
+def solitary_wave_profile(x, t, *, a, h, x0, g=G):
+    """KdV solitary wave ``a sech^2(sqrt(3 a / (4 h^3)) (x - x0 - c t))``, c from
+    :func:`solitary_wave_speed`; the crest is at ``x0`` at t = 0."""
+    x = np.asarray(x, dtype=float)
+    kappa = math.sqrt(3 * a / (4 * h ** 3))
+    return a * _sech(kappa * (x - x0 - solitary_wave_speed(a, h, g) * t)) ** 2
+
+
+# --------------------------------------------------------------------------
+# Profiles
+# --------------------------------------------------------------------------
+def crest_trough(x, eta, window=None):
+    """``(max, x at max, min, x at min)`` of the samples ``eta(x)`` with
+    ``window[0] <= x <= window[1]`` (all samples if window is None). Sample
+    values, no interpolation between samples."""
+    x, eta = np.asarray(x, dtype=float), np.asarray(eta, dtype=float)
+    sel = np.ones(x.shape, bool) if window is None else (x >= window[0]) & (x <= window[1])
+    if not sel.any():
+        raise ValueError("no samples in the window")
+    xs, es = x[sel], eta[sel]
+    i, j = int(np.argmax(es)), int(np.argmin(es))
+    return float(es[i]), float(xs[i]), float(es[j]), float(xs[j])
