@@ -190,3 +190,24 @@ def test_progress_bar_shows_on_request_and_stays_quiet_in_a_pipe(tmp_path, capfd
     bar({"time": 0.6, "t_end": 1.2, "step": 1, "eta_seconds": 1})
     bar.close()
     assert stream.getvalue().startswith("\r[") and "50.0%" in stream.getvalue()
+
+
+def test_progress_bar_in_jupyter_updates_one_display(monkeypatch):
+    display_module = pytest.importorskip("IPython.display")
+    calls = []
+
+    class Handle:
+        def update(self, obj, raw):
+            calls.append(("update", obj["text/plain"]))
+
+    def display(obj, raw, display_id):
+        calls.append(("display", obj["text/plain"]))
+        return Handle()
+
+    monkeypatch.setattr(display_module, "display", display)
+    bar = mpe.ProgressBar(jupyter=True)
+    for t in (0.3, 0.6):
+        bar({"time": t, "t_end": 1.2, "step": 1, "eta_seconds": 1})
+    bar.close()
+    assert [c[0] for c in calls] == ["display", "update"]
+    assert "50.0%" in calls[-1][1]
