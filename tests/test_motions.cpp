@@ -125,7 +125,7 @@ TEST_CASE("bed shapes: heights and body-fitted layers", "[shape]") {
   CHECK(e->height(0.03) == 0.0);
   auto g = shape("gaussian", Params("s").set("amplitude", 0.045).set("beta", 7.3), 0.005);
   CHECK(g->height(0.2) == Approx(0.045 * std::exp(-7.3 * 0.04)));
-  CHECK(g->height(g->half_width() - 1e-9) == Approx(0.0025).epsilon(1e-3));  // truncated at l0/2
+  CHECK(g->height(g->half_width() - 1e-9) == Approx(0.00375).epsilon(1e-3));  // truncated at 3/4 l0
   CHECK(g->height(g->half_width() + 1e-6) == 0.0);
   auto b = shape("block", Params("s").set("length", 0.02).set("height", 0.01));
   CHECK(b->height(0.0099) == 0.01);
@@ -139,21 +139,23 @@ TEST_CASE("bed shapes: heights and body-fitted layers", "[shape]") {
       CHECK(gap == Approx(l0).epsilon(0.2));  // arc-length spacing close to l0
     }
   }
-  // The surface layer lies on the curve: no staircase.
-  for (const Vec2& p : e->layer(0, l0)) {
-    const double q = 2 * p.x() / 0.049;
-    CHECK(q * q + (p.y() / 0.0065) * (p.y() / 0.0065) == Approx(1.0).margin(1e-3));
-  }
-  // Inner layer 1 is l0 inside the surface, along the normal.
-  for (const Vec2& p : g->layer(1, 0.005)) {
+  // Layer k lies (k + 1/2) l0 inside the surface along the normal (no
+  // staircase): the fluid then meets the body at its true surface.
+  auto distance_to = [](const BedShape& s, const Vec2& p) {
     double best = 1e9;
-    for (double s = -0.6; s <= 0.6; s += 1e-5) best = std::min(best, std::hypot(p.x() - s, p.y() - g->height(s)));
-    CHECK(best == Approx(0.005).epsilon(0.02));
+    const double w = s.half_width();
+    for (double x = -w; x <= w; x += w * 1e-5) best = std::min(best, std::hypot(p.x() - x, p.y() - s.height(x)));
+    return best;
+  };
+  for (const Vec2& p : e->layer(0, l0)) {
+    CHECK(p.y() > 0);
+    CHECK(distance_to(*e, p) == Approx(0.5 * l0).epsilon(0.02));
   }
+  for (const Vec2& p : g->layer(1, 0.005)) CHECK(distance_to(*g, p) == Approx(1.5 * 0.005).epsilon(0.02));
   // Block layers keep their corners.
   const auto inner = b->layer(1, l0);
-  CHECK(inner.front().x() == Approx(-0.01 + l0));
+  CHECK(inner.front().x() == Approx(-0.01 + 1.5 * l0));
   bool corner = false;
-  for (const Vec2& p : inner) corner |= std::abs(p.x() + 0.008) < 1e-12 && std::abs(p.y() - 0.008) < 1e-12;
+  for (const Vec2& p : inner) corner |= std::abs(p.x() + 0.007) < 1e-12 && std::abs(p.y() - 0.007) < 1e-12;
   CHECK(corner);
 }

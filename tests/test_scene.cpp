@@ -71,9 +71,17 @@ TEST_CASE("bodies are body-fitted and displace the fluid", "[scene][msd]") {
     const Vec2& r = p.position[i];
     const double q = 2 * (r.x() - 0.05) / 0.049, e = q * q + (r.y() / 0.0065) * (r.y() / 0.0065);
     if (p.kind[i] == Kind::fluid) CHECK(e > 1.0);  // no water inside the bump
-    if (p.body[i] == 0 && p.kind[i] == Kind::msd && e > 0.9) {
-      CHECK(e == Approx(1.0).margin(1e-3));  // the surface layer lies on the curve
-      ++msd;
+    if (p.body[i] == 0 && p.kind[i] == Kind::msd && e > 0.5) {
+      // The surface layer lies l0/2 inside the curve (the bed's convention).
+      double best = 1e9;
+      for (double x = -0.0245; x <= 0.0245; x += 1e-6) {
+        const double y = 0.0065 * std::sqrt(std::max(0.0, 1 - (x / 0.0245) * (x / 0.0245)));
+        best = std::min(best, std::hypot(r.x() - 0.05 - x, r.y() - y));
+      }
+      if (best < 0.75 * c.l0) {
+        CHECK(best == Approx(0.5 * c.l0).epsilon(0.05));
+        ++msd;
+      }
     }
   }
   CHECK(msd > 20);  // ~ arc length / l0

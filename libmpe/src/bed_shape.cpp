@@ -25,7 +25,7 @@ std::vector<Vec2> resample_polyline(const std::vector<Vec2>& line, double spacin
 }
 
 std::vector<Vec2> BedShape::layer(int k, double l0) const {
-  // Walk the graph densely, offset each point along the inward normal by k l0,
+  // Walk the graph densely, offset each point along the inward normal by (k + 1/2) l0,
   // keep the offset points that stay inside, then resample at spacing l0.
   const double w = half_width();
   const int samples = std::max(200, static_cast<int>(400 * w / l0));
@@ -37,8 +37,8 @@ std::vector<Vec2> BedShape::layer(int k, double l0) const {
     const double sl = std::max(-w, s - 0.5 * ds), sr = std::min(w, s + 0.5 * ds);
     const double slope = (height(sr) - height(sl)) / (sr - sl);
     const Vec2 inward = Vec2(slope, -1.0).normalized();
-    const Vec2 p = Vec2(s, height(s)) + k * l0 * inward;
-    if (k == 0 || (p.y() > 0 && inside(p.x(), p.y() + 1e-9 * l0))) line.push_back(p);
+    const Vec2 p = Vec2(s, height(s)) + (k + 0.5) * l0 * inward;
+    if (p.y() > 0 && inside(p.x(), p.y() + 1e-9 * l0)) line.push_back(p);
   }
   return resample_polyline(line, l0);
 }

@@ -1,5 +1,5 @@
 // Rectangular block with vertical edges. Layer k is the outline (left edge,
-// top, right edge) inset by k l0, so the corners stay sharp.
+// top, right edge) inset by (k + 1/2) l0, so the corners stay sharp.
 #include <cmath>
 
 #include "mpe/bed_shape.hpp"
@@ -17,7 +17,7 @@ class Block final : public BedShape {
   bool inside(double s, double y) const override { return std::abs(s) <= w_ && y >= 0 && y <= h_; }
 
   std::vector<Vec2> layer(int k, double l0) const override {
-    const double x = w_ - k * l0, top = h_ - k * l0;
+    const double x = w_ - (k + 0.5) * l0, top = h_ - (k + 0.5) * l0;
     if (x < 0 || top <= 0) return {};
     if (x < 0.5 * l0) {  // a single column left in the middle
       std::vector<Vec2> col;

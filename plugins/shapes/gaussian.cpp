@@ -1,5 +1,6 @@
 // Gaussian hump y = A exp(-beta s^2) (Michele et al. 2022), truncated where
-// it falls below l0/2: the rest is closer to the bed than a particle spacing.
+// it falls below 3/4 l0: its particles sit l0/2 inside the surface, and below
+// that they would crowd the bed's own top row (l0/2 under y = 0).
 #include <cmath>
 
 #include "mpe/bed_shape.hpp"
@@ -11,10 +12,10 @@ namespace {
 class Gaussian final : public BedShape {
  public:
   Gaussian(double A, double beta, double l0) : A_(A), beta_(beta) {
-    if (A_ <= 0.5 * l0)
-      throw CaseError("gaussian amplitude " + std::to_string(A_) + " m is below l0/2 = " +
-                      std::to_string(0.5 * l0) + " m: nothing to resolve");
-    half_width_ = std::sqrt(std::log(2 * A_ / l0) / beta_);
+    if (A_ <= 0.75 * l0)
+      throw CaseError("gaussian amplitude " + std::to_string(A_) + " m is not above 3/4 l0 = " +
+                      std::to_string(0.75 * l0) + " m: the bed cannot resolve it (make l0 smaller)");
+    half_width_ = std::sqrt(std::log(A_ / (0.75 * l0)) / beta_);
   }
   double height(double s) const override {
     return std::abs(s) <= half_width_ ? A_ * std::exp(-beta_ * s * s) : 0.0;
@@ -28,7 +29,7 @@ class Gaussian final : public BedShape {
 }  // namespace
 }  // namespace mpe
 
-MPE_PLUGIN(BedShape, gaussian, "y = A exp(-beta (x - x_c)^2), truncated at y = l0/2",
+MPE_PLUGIN(BedShape, gaussian, "y = A exp(-beta (x - x_c)^2), truncated at y = 3/4 l0",
            {{"amplitude", "required", "A (m), > 0"}, {"beta", "required", "beta (m^-2), > 0"}},
            [](const mpe::Params& p, const mpe::PluginContext& c) {
              return std::make_unique<mpe::Gaussian>(p.number("amplitude", 1e-9, 1e4),

@@ -27,8 +27,8 @@ class SemiEllipse final : public BedShape {
       const double th = std::numbers::pi * (1.0 - static_cast<double>(i) / samples);
       const Vec2 p(a_ * std::cos(th), b_ * std::sin(th));
       const Vec2 inward = -Vec2(b_ * std::cos(th), a_ * std::sin(th)).normalized();
-      const Vec2 q = p + k * l0 * inward;
-      if (k == 0 || (q.y() > 0 && inside(q.x(), q.y()))) line.push_back(q);
+      const Vec2 q = p + (k + 0.5) * l0 * inward;
+      if (q.y() > 0 && inside(q.x(), q.y())) line.push_back(q);
     }
     return resample_polyline(line, l0);
   }

@@ -1,7 +1,13 @@
 // Artificial viscosity (method.md §5, reconstructed), added in the predictor:
 //   a_i = (alpha c r_e / n0) sum_j [(v_ji . r_ji) / (r^2 + 0.01 r_e^2)] (r_ji / r^2) w(r)
 // over approaching pairs (v_ji . r_ji < 0, Monaghan's switch) or all pairs.
-// Wall and dummy particles take part with their prescribed velocity.
+// Solid particles in the sum make it a shear viscosity of order alpha c r_e / 8
+// at their surface. On a moving bed that drags a boundary layer sqrt(nu_AV t)
+// thick (4 cm in 1 s at alpha = 0.1, h = 0.2 m) and makes the waves several
+// times too large; at walls at rest it damps the noise next to them, where the
+// wave's own tangential velocity is small. Hence walls = "fixed" (default):
+// wall and dummy particles take part at rest, seabed-motion particles do not;
+// "slip": fluid pairs only; "noslip": every solid particle with its velocity.
 #include "mpe/registry.hpp"
 #include "mpe/stabiliser.hpp"
 
@@ -10,8 +16,9 @@ namespace {
 
 class ArtificialViscosity final : public Stabiliser {
  public:
-  ArtificialViscosity(double alpha, bool all_pairs, double c)
-      : alpha_(alpha), all_pairs_(all_pairs), c_(c) {}
+  enum class Walls { fixed, slip, noslip };
+  ArtificialViscosity(double alpha, bool all_pairs, Walls walls, double c)
+      : alpha_(alpha), all_pairs_(all_pairs), walls_(walls), c_(c) {}
 
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,
                         std::span<Vec2> accel) const override {
@@ -25,6 +32,9 @@ class ArtificialViscosity final : public Stabiliser {
       if (conf.kind[i] != Kind::fluid) continue;
       Vec2 sum = Vec2::Zero();
       for (int j : conf.neighbours.of(i)) {
+        if (conf.kind[j] != Kind::fluid &&
+            (walls_ == Walls::slip || (walls_ == Walls::fixed && conf.kind[j] == Kind::msd)))
+          continue;
         const Vec2 rji = r[j] - r[i];
         const double d2 = rji.squaredNorm();
         if (d2 >= re * re) continue;
@@ -39,6 +49,7 @@ class ArtificialViscosity final : public Stabiliser {
  private:
   double alpha_;
   bool all_pairs_;
+  Walls walls_;
   double c_;
 };
 
@@ -47,9 +58,16 @@ class ArtificialViscosity final : public Stabiliser {
 
 MPE_PLUGIN(Stabiliser, artificial_viscosity, "pairwise artificial viscosity in the predictor",
            {{"alpha", "0.1", "prefactor (0..1); calibrated on still water, see README"},
-            {"pairs", "\"approaching\"", "\"approaching\" (Monaghan's switch) or \"all\""}},
+            {"pairs", "\"approaching\"", "\"approaching\" (Monaghan's switch) or \"all\""},
+            {"walls", "\"fixed\"",
+             "\"fixed\" (walls at rest take part, moving beds not), \"slip\" (fluid pairs only) or "
+             "\"noslip\" (every solid particle)"}},
            [](const mpe::Params& p, const mpe::PluginContext& c) {
-             return std::make_unique<mpe::ArtificialViscosity>(
+             using AV = mpe::ArtificialViscosity;
+             const std::string walls = p.text("walls", "fixed", {"fixed", "slip", "noslip"});
+             return std::make_unique<AV>(
                  p.number("alpha", 0.1, 0.0, 1.0),
-                 p.text("pairs", "approaching", {"approaching", "all"}) == "all", c.sound_speed);
+                 p.text("pairs", "approaching", {"approaching", "all"}) == "all",
+                 walls == "fixed" ? AV::Walls::fixed : walls == "slip" ? AV::Walls::slip : AV::Walls::noslip,
+                 c.sound_speed);
            })

@@ -17,9 +17,12 @@ class BedShape {
   virtual double half_width() const = 0;
   // Whether (s, y) lies inside the body.
   virtual bool inside(double s, double y) const { return y >= 0 && y < height(s); }
-  // Particle layer k (k = 0 on the surface, k >= 1 offset inward by k l0 along
-  // the normal), points at arc-length spacing close to l0, relative to (x_c, 0).
-  // The default walks the graph y = f(s); shapes with corners override it.
+  // Particle layer k: the surface offset inward along the normal by (k + 1/2) l0,
+  // points at arc-length spacing close to l0, relative to (x_c, 0). Half a
+  // spacing inside, as the flat bed's top row sits half a spacing below y = 0:
+  // the fluid then meets the surface where the shape puts it (on the surface
+  // itself, the body would stand l0/2 taller than its shape). The default
+  // walks the graph y = f(s); shapes with corners override it.
   virtual std::vector<Vec2> layer(int k, double l0) const;
 };
 
