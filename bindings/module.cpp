@@ -7,6 +7,8 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <omp.h>
+
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -210,6 +212,11 @@ PYBIND11_MODULE(_core, m) {
            }, "concept"_a, "type"_a, "params"_a = py::dict())
       .def("add_gauge", [](Case& c, const std::string& name, double x) { c.gauges.push_back({name, x}); },
            "name"_a, "x"_a)
+      .def_property_readonly("fluid", [](const Case& c) {
+        py::list out;
+        for (const auto& r : c.fluid) out.append(py::make_tuple(r.x0, r.x1, r.y0, r.y1));
+        return out;
+      }, "water rectangles (x0, x1, y0, y1), m")
       .def_property_readonly("gauges", [](const Case& c) {
         py::list out;
         for (const auto& g : c.gauges) out.append(py::make_tuple(g.name, g.x));
@@ -285,6 +292,16 @@ PYBIND11_MODULE(_core, m) {
         const Lattice& l = s.solver.lattice();
         return py::dict("n0"_a = l.n0, "lambda"_a = l.lambda, "m0"_a = l.m0);
       })
+      .def("surface_levels", [](const Simulation& s, const std::vector<double>& xs) {
+             // The gauge reading (method.md §9) at each x: surface height y (m), NaN if none.
+             std::vector<double> y(xs.size());
+             for (std::size_t i = 0; i < xs.size(); ++i) {
+               const auto v = WaveGauge("", xs[i], s.solver.context().l0).level(s.solver.particles());
+               y[i] = v ? *v : std::numeric_limits<double>::quiet_NaN();
+             }
+             return py::array_t<double>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(y.size())},
+                                        y.data());
+           }, "x"_a, "Surface height y (m) at each x by the gauge rule; NaN where it cannot read.")
       .def_property_readonly("gauge_names", [](const Simulation& s) {
         std::vector<std::string> names;
         for (const WaveGauge& g : s.gauges) names.push_back(g.name());
@@ -309,6 +326,14 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("reference", &WaveGauge::reference)
       .def_property_readonly("name", &WaveGauge::name)
       .def_property_readonly("x", &WaveGauge::x);
+
+  m.def("set_threads", [](int n) {
+    if (n < 1) throw CaseError("threads must be >= 1, got " + std::to_string(n));
+    omp_set_num_threads(n);
+  }, "n"_a, "OpenMP threads for Simulation stepping (mpe.run takes its own threads=).");
+  m.def("make_motion", [](const std::string& type, const py::dict& params) -> std::shared_ptr<SeabedMotion> {
+    return Registry<SeabedMotion>::instance().create(type, to_params(params, "motion"), PluginContext{});
+  }, "type"_a, "params"_a = py::dict(), "A built-in seabed motion by registry name, to evaluate X(t), u(t).");
 
   m.def("registries", [] {
     return py::dict("kernel"_a = entries<Kernel>(), "neighbour_search"_a = entries<NeighbourSearch>(),
