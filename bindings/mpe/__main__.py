@@ -1,4 +1,10 @@
-"""python -m mpe plot RUN_DIR: the gauge plot and snapshots of a run, as PNGs."""
+"""python -m mpe: plot a run directory, validate a case against its
+reference, run the validation studies.
+
+  python -m mpe plot RUN_DIR         gauges.png and a snapshot PNG of a run
+  python -m mpe validate CASE.toml   figures, error table and metrics of a case
+  python -m mpe studies              the validation studies (docs/validation.md)
+"""
 from __future__ import annotations
 
 import argparse
@@ -31,6 +37,46 @@ def _plot(args) -> int:
     return 0
 
 
+def _validate(args) -> int:
+    from . import _core
+    from .validation import validate
+
+    overrides = list(args.set or [])
+    if args.l0:
+        overrides.append(f"scene.l0={args.l0!r}")
+    case = _core.load_case(args.case, overrides)
+    out = Path(args.out) if args.out else Path("out") / "validate" / case.name
+    m = validate(case, out, T=args.T, threads=args.threads, progress=None)
+    print((out / "table.md").read_text())
+    print(f"max |eta - eta_lin| / A = {m['max_error_over_A']:.4f}; "
+          f"{m['run']['particles']['total']} particles, {m['run']['steps']} steps, "
+          f"{m['run']['wall_seconds']:.1f} s")
+    if "leading_crest" in m:
+        c = m["leading_crest"]
+        print(f"leading crest a/h = {c['a_over_h']:.4f}, speed {c['speed']:.4f} m/s, "
+              f"KdV {c['kdv_speed']:.4f} m/s ({100 * c['speed_error']:+.2f} %)")
+    if "oscillation" in m:
+        o = m["oscillation"]
+        print(f"wavelength {o['wavelength_mpe']:.4f} m, dispersion relation "
+              f"{o['wavelength_dispersion']:.4f} m ({100 * o['wavelength_error']:+.2f} %)")
+    print(f"written: {out}/ (PNGs, table.md, metrics.json)")
+    return 0
+
+
+def _studies(args) -> int:
+    from . import studies
+
+    level = "coarse" if args.coarse else "full"
+    out = Path(args.out) if args.out else Path("out") / f"studies_{level}"
+    source = Path(args.source).resolve()
+    done = studies.run_studies(source, out, only=args.only, level=level, threads=args.threads)
+    for name, (_, table) in done.items():
+        print(f"## {studies.STUDIES[name][0]}\n\n{table}")
+    if args.docs:
+        print("written:", studies.write_docs(done, out, Path(args.docs), level))
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mpe", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -44,6 +90,25 @@ def main(argv=None) -> int:
                    help="draw only x0 <= x <= x1 (m)")
     p.add_argument("--out", help="directory for the PNGs (default: the run directory)")
     p.set_defaults(func=_plot)
+
+    v = sub.add_parser("validate", help="run a case and compare it with its reference solution")
+    v.add_argument("case", help="TOML case with one body (translating, instantaneous or oscillating)")
+    v.add_argument("--l0", type=float, help="particle spacing (m), overriding the case's")
+    v.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a case key (repeatable)")
+    v.add_argument("--T", type=float, nargs="+", help="profile times as T = t sqrt(g/h) (default: 3 to the end)")
+    v.add_argument("--out", help="output directory (default out/validate/<case name>)")
+    v.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
+    v.set_defaults(func=_validate)
+
+    s = sub.add_parser("studies", help="run the validation studies; --docs rewrites docs/validation.md")
+    s.add_argument("--only", nargs="+", choices=["small_gaussian", "paper_gaussian", "lee", "oscillating",
+                                                 "sensitivity"], help="run only these studies")
+    s.add_argument("--coarse", action="store_true", help="the small versions the tests run")
+    s.add_argument("--docs", help="write DOCS/validation.md and DOCS/validation/*.png")
+    s.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
+    s.add_argument("--out", help="directory for the runs (default out/studies_<level>)")
+    s.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
+    s.set_defaults(func=_studies)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -1,0 +1,513 @@
+"""Validation: run a case, compare it with the reference the project computes
+itself (mpe.reference), and write figures, an error table and metrics.
+
+validate(case) measures free-surface profiles at chosen times and the case's
+gauge series, and compares both with linear theory for the same bed shape
+and motion (method.md section 10). Depending on the motion it adds:
+- translating near the critical speed (0.8 <= Fr <= 1.2): the leading
+  upstream crest tracked in time, its speed against KdV's sqrt(gh)(1 + a/2h);
+- oscillating: gauge spectra (forcing frequency and harmonics) and the
+  radiated wavelength against omega^2 = g k tanh(k h).
+Errors are relative to h (crests and troughs, as the paper's tables) and to
+the bed amplitude A (whole profiles).
+"""
+from __future__ import annotations
+
+import json
+import math
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from . import reference as ref
+from .io import GaugeSeries
+from .progress import ProgressBar
+
+__all__ = ["Measured", "simulate", "linear_reference", "validate", "body_amplitude"]
+
+
+# --------------------------------------------------------------------------
+# The case's bed, for the theory
+# --------------------------------------------------------------------------
+def _body(case):
+    if len(case.bodies) != 1:
+        raise ValueError(f"validation needs exactly one body (the case has {len(case.bodies)})")
+    return case.bodies[0]
+
+
+def body_amplitude(case) -> float:
+    """The bed deformation's height A (m): the shape's amplitude or height."""
+    p = _body(case)["shape_params"]
+    return float(p.get("amplitude", p.get("height", 0.0)))
+
+
+def reference_shape(body, l0=None):
+    """The shape in mpe.reference; `l0` given: the Gaussian truncated at l0/2
+    as the plug-in builds it (the bed the particles actually see)."""
+    t, p = body["shape"], body["shape_params"]
+    if t == "gaussian":
+        A, beta = float(p["amplitude"]), float(p["beta"])
+        if l0 is None:
+            return ref.gaussian(A, beta)
+        hw = math.sqrt(math.log(2 * A / l0) / beta)
+
+        def truncated(s):
+            return np.where(np.abs(s) <= hw, A * np.exp(-beta * np.square(s)), 0.0)
+
+        truncated.half_width = hw  # F(k) by quadrature over the support
+        return truncated
+    if t == "semi_ellipse":
+        return ref.semi_ellipse(float(p["length"]), float(p["height"]))
+    if t == "block":
+        return ref.block(float(p["length"]), float(p["height"]))
+    raise ValueError(f"no reference for bed shape '{t}' (known: gaussian, semi_ellipse, block)")
+
+
+def reference_motion(body):
+    """The motion in mpe.reference: the closed forms where they exist, else the
+    core's own plug-in evaluated point by point."""
+    t, p = body["motion"], body["motion_params"]
+    if t == "instantaneous":
+        return ref.instantaneous(float(p["speed"]))
+    if t == "oscillating":
+        return ref.oscillating(float(p["amplitude"]), float(p["period"]), float(p.get("phase", 0.0)))
+    if t.startswith("python:"):
+        raise ValueError("a motion written in Python has no reference here: pass it to "
+                         "mpe.reference.linear_moving_bed yourself")
+    m = _core.make_motion(t, p)
+    X = np.vectorize(m.displacement, otypes=[float])
+    u = np.vectorize(m.velocity, otypes=[float])
+    breaks = ()
+    if t == "translating":
+        U, a = abs(float(p["speed"])), float(p["acceleration"])
+        breaks = (U / a,)
+        if "distance" in p:
+            d = float(p["distance"])
+            peak = min(U, math.sqrt(a * d))
+            t1 = peak / a
+            t2 = t1 + (d - peak * peak / a) / peak
+            breaks = (t1, t2, t2 + t1)
+    return ref.Motion(X, u, breaks=breaks, name=t)
+
+
+def linear_reference(case, x, t, *, truncated=False):
+    """Linear-theory elevation eta (m) at x (m) and time t (s) for the case's
+    body; `truncated`: the Gaussian cut at l0/2 as the plug-in builds it."""
+    b = _body(case)
+    return ref.linear_moving_bed(np.asarray(x, float), float(t),
+                                 shape=reference_shape(b, case.l0 if truncated else None),
+                                 h=case.depth, x_c=b["x_center"], motion=reference_motion(b),
+                                 g=case.g)
+
+
+# --------------------------------------------------------------------------
+# Measuring a run
+# --------------------------------------------------------------------------
+@dataclass
+class Measured:
+    """What simulate() measured: profiles eta (m) at x (m) at the actual times
+    (whole steps, within dt of those asked), the gauges, run figures."""
+    x: np.ndarray
+    times: list = field(default_factory=list)
+    profiles: list = field(default_factory=list)
+    gauges: GaugeSeries = None
+    run: dict = field(default_factory=dict)
+
+
+def case_x_range(case):
+    """x range of the case's water (m)."""
+    if not case.fluid:
+        raise ValueError("the case has no water")
+    return min(f[0] for f in case.fluid), max(f[1] for f in case.fluid)
+
+
+def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured:
+    """Run `case` to its end with a Simulation, measuring the surface profile
+    at x (default: the water's extent every l0/2) at each of `times` (s)."""
+    if threads:
+        _core.set_threads(int(threads))
+    x0, x1 = case_x_range(case)
+    if x is None:
+        x = np.arange(x0 + case.l0, x1 - case.l0, case.l0 / 2)
+    x = np.asarray(x, float)
+    start = _time.perf_counter()
+    sim = _core.Simulation(case)
+    build = _time.perf_counter() - start
+    level0 = sim.surface_levels(x)
+    # Where nothing reads at t = 0 (over a body's crest), the median level.
+    level0 = np.where(np.isnan(level0), np.nanmedian(level0), level0)
+    bar = ProgressBar() if (progress or (progress is None and ProgressBar.wanted())) else None
+    out = Measured(x=x)
+    targets = sorted(float(t) for t in times if 0 <= t <= case.t_end)
+    chunk = max(case.t_end / 200, 1e-9)
+    loop = _time.perf_counter()
+
+    def advance_to(t_goal):
+        while sim.time < t_goal - 1e-12:
+            sim.advance(min(chunk, t_goal - sim.time))
+            if bar:
+                wall = _time.perf_counter() - loop
+                bar({"time": sim.time, "t_end": case.t_end, "step": sim.steps,
+                     "particle_steps_per_second": sim.counts["total"] * sim.steps / max(wall, 1e-9),
+                     "eta_seconds": wall * (case.t_end - sim.time) / max(sim.time, 1e-12)})
+
+    for t in targets:
+        advance_to(t)
+        out.times.append(sim.time)
+        out.profiles.append(sim.surface_levels(x) - level0)
+    advance_to(case.t_end)
+    wall = _time.perf_counter() - loop
+    if bar:
+        bar.close()
+    out.gauges = sim.gauges
+    n = sim.counts
+    out.run = {"particles": n, "steps": sim.steps, "dt": sim.dt, "t_end": sim.time,
+               "build_seconds": build, "wall_seconds": wall,
+               "us_per_particle_step_wall": wall * 1e6 / max(n["total"] * sim.steps, 1)}
+    return out
+
+
+# --------------------------------------------------------------------------
+# Comparing with the theory
+# --------------------------------------------------------------------------
+def _T(case, t):
+    return t * math.sqrt(case.g / case.depth)
+
+
+def _t(case, T):
+    return T * math.sqrt(case.depth / case.g)
+
+
+def wave_window(case, t):
+    """Where waves made by the body can be at time t (m), inside the water and
+    2 h clear of the walls: the body's travel plus sqrt(gh) t either side."""
+    b = _body(case)
+    w0, w1 = case_x_range(case)
+    shape = reference_shape(b)
+    X = float(np.asarray(reference_motion(b).displacement(np.array([t])))[0])
+    reach = math.sqrt(case.g * case.depth) * t + shape.half_width + 5 * case.depth
+    lo = b["x_center"] + min(X, 0.0) - reach
+    hi = b["x_center"] + max(X, 0.0) + reach
+    return max(lo, w0 + 2 * case.depth), min(hi, w1 - 2 * case.depth)
+
+
+def compare_profiles(case, m: Measured, *, truncated=False):
+    """One row per profile time: crest and trough (eta/h) of MPE and linear
+    theory, their differences over h, and max |eta - eta_lin| / A."""
+    A, h = body_amplitude(case), case.depth
+    rows = []
+    for t, eta in zip(m.times, m.profiles):
+        lo, hi = wave_window(case, t)
+        sel = (m.x >= lo) & (m.x <= hi) & np.isfinite(eta)
+        x, e = m.x[sel], eta[sel]
+        lin = linear_reference(case, x, t, truncated=truncated)
+        c_s, xc_s, t_s, xt_s = ref.crest_trough(x, e)
+        c_l, xc_l, t_l, xt_l = ref.crest_trough(x, lin)
+        rows.append({
+            "T": _T(case, t), "t": t, "window": [lo, hi], "readings": int(sel.sum()),
+            "missing": int(((m.x >= lo) & (m.x <= hi)).sum() - sel.sum()),
+            "crest_mpe": c_s / h, "crest_linear": c_l / h, "crest_diff": (c_s - c_l) / h,
+            "crest_X_mpe": (xc_s - _body(case)["x_center"]) / h,
+            "crest_X_linear": (xc_l - _body(case)["x_center"]) / h,
+            "trough_mpe": t_s / h, "trough_linear": t_l / h, "trough_diff": (t_s - t_l) / h,
+            "max_error_over_A": float(np.max(np.abs(e - lin)) / A),
+            "rms_error_over_A": float(np.sqrt(np.mean((e - lin) ** 2)) / A),
+        })
+    return rows
+
+
+def compare_gauges(case, m: Measured, *, samples=160):
+    """Gauge series against linear theory at the gauges (theory on up to
+    `samples` times): rows of crest/trough and max error per gauge, and the
+    theory series for plotting."""
+    g = m.gauges
+    if not g.names:
+        return [], None, None
+    A, h = body_amplitude(case), case.depth
+    xs = np.array([x for _, x in case.gauges])
+    idx = np.unique(np.linspace(0, len(g.t) - 1, min(samples, len(g.t))).round().astype(int))
+    t = g.t[idx]
+    lin = np.array([linear_reference(case, xs, ti) for ti in t])  # (times, gauges)
+    rows = []
+    for j, name in enumerate(g.names):
+        e = g[name][idx]
+        ok = np.isfinite(e)
+        rows.append({
+            "gauge": name, "x": float(xs[j]), "X": float((xs[j] - _body(case)["x_center"]) / h),
+            "crest_mpe": float(np.nanmax(e) / h), "crest_linear": float(lin[:, j].max() / h),
+            "trough_mpe": float(np.nanmin(e) / h), "trough_linear": float(lin[:, j].min() / h),
+            "max_error_over_A": float(np.max(np.abs(e[ok] - lin[ok, j])) / A) if ok.any() else math.nan,
+        })
+    return rows, t, lin
+
+
+def track_leading_crest(case, m: Measured, *, ahead=None):
+    """The leading crest ahead of the body in each profile: its position (m)
+    and amplitude a (m); the speed by a least-squares line over the second
+    half of the record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a."""
+    b = _body(case)
+    motion = reference_motion(b)
+    half = reference_shape(b).half_width
+    xs, amps, ts = [], [], []
+    for t, eta in zip(m.times, m.profiles):
+        X = float(np.asarray(motion.displacement(np.array([t])))[0])
+        lo = b["x_center"] + X + half  # ahead of the body's front
+        hi = case_x_range(case)[1] - 2 * case.depth
+        sel = (m.x > lo) & (m.x < hi) & np.isfinite(eta)
+        if sel.sum() < 3:
+            continue
+        i = int(np.argmax(eta[sel]))
+        xs.append(float(m.x[sel][i]))
+        amps.append(float(eta[sel][i]))
+        ts.append(t)
+    ts, xs, amps = np.array(ts), np.array(xs), np.array(amps)
+    if len(ts) < 4:
+        raise ValueError("too few profiles ahead of the body to track a crest")
+    late = ts >= ts[len(ts) // 2]
+    speed = float(np.polyfit(ts[late], xs[late], 1)[0])
+    a = float(np.mean(amps[late]))
+    kdv = ref.solitary_wave_speed(a, case.depth, case.g)
+    U = abs(float(np.asarray(motion.velocity(np.array([ts[-1]])))[0]))
+    return {"t": ts.tolist(), "x": xs.tolist(), "a": amps.tolist(), "speed": speed,
+            "a_mean": a, "a_over_h": a / case.depth, "kdv_speed": kdv,
+            "speed_error": (speed - kdv) / kdv, "body_speed": U,
+            "Fr": U / math.sqrt(case.g * case.depth)}
+
+
+def spectrum(t, eta):
+    """One-sided amplitude spectrum of a gauge record (Hann window, mean
+    removed): frequencies (Hz) and amplitudes (m)."""
+    ok = np.isfinite(eta)
+    t, eta = t[ok], eta[ok]
+    n = len(t)
+    dt = (t[-1] - t[0]) / (n - 1)
+    grid = t[0] + dt * np.arange(n)
+    e = np.interp(grid, t, eta)
+    w = np.hanning(n)
+    spec = np.abs(np.fft.rfft((e - e.mean()) * w)) * 2 / w.sum()
+    return np.fft.rfftfreq(n, dt), spec
+
+
+def fit_wavelength(x, eta, k_guess):
+    """Wavenumber k (1/m) of a sinusoid a sin(k x + phi) + c fitted to eta(x)
+    by least squares, scanning k within 30 % of k_guess."""
+    ok = np.isfinite(eta)
+    x, eta = x[ok], eta[ok]
+    best = (math.inf, k_guess)
+    for k in np.linspace(0.7 * k_guess, 1.3 * k_guess, 1201):
+        M = np.column_stack([np.sin(k * x), np.cos(k * x), np.ones_like(x)])
+        coef = np.linalg.lstsq(M, eta, rcond=None)[0]
+        r = float(np.sum((M @ coef - eta) ** 2))
+        if r < best[0]:
+            best = (r, float(k))
+    return best[1]
+
+
+def oscillation_analysis(case, m: Measured):
+    """Gauge spectra at the forcing frequency and its harmonics; the radiated
+    wavelength from sinusoid fits to the profiles on each side of the body
+    (before reflections return), against the dispersion relation and
+    against the same fit to linear theory."""
+    b = _body(case)
+    period = float(b["motion_params"]["period"])
+    f0 = 1.0 / period
+    k = float(ref.dispersion_wavenumber(2 * math.pi * f0, case.depth, case.g))
+    g = m.gauges
+    spectra = {}
+    for name in g.names:
+        f, s = spectrum(g.t, g[name])
+        peaks = {}
+        for n in (1, 2, 3):
+            band = (f > (n - 0.25) * f0) & (f < (n + 0.25) * f0)
+            if band.any():
+                i = int(np.argmax(np.where(band, s, 0)))
+                peaks[n] = {"frequency": float(f[i]), "amplitude": float(s[i])}
+        spectra[name] = {"f": f.tolist(), "amplitude": s.tolist(), "peaks": peaks}
+    fits = []
+    half = reference_shape(b).half_width + float(b["motion_params"]["amplitude"])
+    w0, w1 = case_x_range(case)
+    lam = 2 * math.pi / k
+    for t, eta in zip(m.times, m.profiles):
+        for side, (lo, hi) in {"left": (b["x_center"] - half - 2.0 * lam, b["x_center"] - half - 0.25 * lam),
+                               "right": (b["x_center"] + half + 0.25 * lam, b["x_center"] + half + 2.0 * lam)}.items():
+            lo, hi = max(lo, w0 + case.depth), min(hi, w1 - case.depth)
+            sel = (m.x >= lo) & (m.x <= hi)
+            if hi - lo < lam:
+                continue
+            lin = linear_reference(case, m.x[sel], t)
+            fits.append({"t": t, "side": side, "window": [lo, hi],
+                         "k_mpe": fit_wavelength(m.x[sel], eta[sel], k),
+                         "k_linear": fit_wavelength(m.x[sel], lin, k)})
+    k_m = float(np.mean([f["k_mpe"] for f in fits])) if fits else math.nan
+    k_l = float(np.mean([f["k_linear"] for f in fits])) if fits else math.nan
+    return {"frequency": f0, "k_dispersion": k, "wavelength_dispersion": lam,
+            "k_mpe": k_m, "wavelength_mpe": 2 * math.pi / k_m if fits else math.nan,
+            "wavelength_error": (k / k_m - 1) if fits else math.nan,
+            "k_linear_fit": k_l, "fits": fits, "spectra": spectra}
+
+
+# --------------------------------------------------------------------------
+# Figures and tables
+# --------------------------------------------------------------------------
+def _figure(width_px, height_px):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width_px / 100, height_px / 100), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def plot_profiles(case, m: Measured, path, *, truncated_too=False, title=None):
+    """eta/h against X = (x - x_c)/h at each profile time, MPE against linear theory."""
+    h, xc = case.depth, _body(case)["x_center"]
+    fig = _figure(1000, 90 + 230 * len(m.times))
+    axes = fig.subplots(len(m.times), 1, squeeze=False)[:, 0]
+    for ax, t, eta in zip(axes, m.times, m.profiles):
+        lo, hi = wave_window(case, t)
+        sel = (m.x >= lo) & (m.x <= hi)
+        X = (m.x[sel] - xc) / h
+        ax.plot(X, eta[sel] / h, ".", ms=2.5, color="k", label="MPE")
+        ax.plot(X, linear_reference(case, m.x[sel], t) / h, "-", color="tab:red", lw=1.4,
+                label="linear theory")
+        if truncated_too:
+            ax.plot(X, linear_reference(case, m.x[sel], t, truncated=True) / h, "--",
+                    color="tab:blue", lw=1.0, label="linear, bed truncated as built")
+        ax.set_ylabel(r"$\eta/h$")
+        ax.text(0.01, 0.92, f"T = {_T(case, t):.2f}", transform=ax.transAxes, va="top")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel(r"$X = (x - x_c)/h$")
+    fig.suptitle(title or case.name, fontsize=11)
+    fig.savefig(path)
+
+
+def plot_gauges(case, m: Measured, t_lin, lin, path, *, title=None):
+    h = case.depth
+    g = m.gauges
+    fig = _figure(1000, 90 + 190 * len(g.names))
+    axes = fig.subplots(len(g.names), 1, sharex=True, squeeze=False)[:, 0]
+    for j, (ax, name) in enumerate(zip(axes, g.names)):
+        ax.plot(_T(case, g.t), g[name] / h, "-", color="k", lw=1.0, label="MPE")
+        if lin is not None:
+            ax.plot(_T(case, t_lin), lin[:, j] / h, "-", color="tab:red", lw=1.2, label="linear theory")
+        ax.set_ylabel(r"$\eta/h$")
+        ax.text(0.01, 0.92, name, transform=ax.transAxes, va="top")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel(r"$T = t\sqrt{g/h}$")
+    fig.suptitle(title or case.name, fontsize=11)
+    fig.savefig(path)
+
+
+def plot_crest_track(case, track, path, *, title=None):
+    fig = _figure(1000, 420)
+    ax1, ax2 = fig.subplots(1, 2)
+    t = np.array(track["t"])
+    ax1.plot(t, track["x"], ".", color="k", label="leading crest (MPE)")
+    late = t >= t[len(t) // 2]
+    x_late = np.array(track["x"])[late]
+    ax1.plot(t[late], x_late[0] + track["kdv_speed"] * (t[late] - t[late][0]), "-", color="tab:red",
+             label=f"KdV speed {track['kdv_speed']:.3f} m/s")
+    ax1.set_xlabel("t (s)")
+    ax1.set_ylabel("x (m)")
+    ax1.legend(fontsize=8)
+    ax2.plot(t, np.array(track["a"]) / case.depth, ".", color="k")
+    ax2.set_xlabel("t (s)")
+    ax2.set_ylabel("a/h")
+    fig.suptitle(title or case.name, fontsize=11)
+    fig.savefig(path)
+
+
+def plot_spectra(case, osc, path, *, title=None):
+    fig = _figure(1000, 380)
+    ax = fig.subplots(1, 1)
+    for name, s in osc["spectra"].items():
+        ax.semilogy(s["f"], np.maximum(np.array(s["amplitude"]) / case.depth, 1e-7), lw=1.0, label=name)
+    for n in (1, 2, 3):
+        ax.axvline(n * osc["frequency"], color="0.6", lw=0.8, ls="--")
+    ax.set_xlim(0, 4.5 * osc["frequency"])
+    ax.set_xlabel("f (Hz)")
+    ax.set_ylabel(r"amplitude / h")
+    ax.legend(fontsize=8)
+    fig.suptitle(title or f"{case.name}: gauge spectra (dashed: f, 2f, 3f)", fontsize=11)
+    fig.savefig(path)
+
+
+def markdown_table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def profile_table(rows):
+    """The paper's Tables 1-2 form: crest and trough of MPE and theory (eta/h)."""
+    return markdown_table(
+        ["T", "crest MPE", "crest linear", "Δ crest / h", "trough MPE", "trough linear",
+         "Δ trough / h", "max abs(η − η_lin) / A"],
+        [[f"{r['T']:.2f}", f"{r['crest_mpe']:.4f}", f"{r['crest_linear']:.4f}", f"{r['crest_diff']:+.4f}",
+          f"{r['trough_mpe']:.4f}", f"{r['trough_linear']:.4f}", f"{r['trough_diff']:+.4f}",
+          f"{r['max_error_over_A']:.3f}"] for r in rows])
+
+
+# --------------------------------------------------------------------------
+# One case
+# --------------------------------------------------------------------------
+def validate(case, out, *, T=None, profile_interval=None, threads=None, progress=None, label=None):
+    """Run `case`, compare with its reference, write into `out`:
+    profiles.png, gauges.png, (crest_track.png | spectra.png), table.md and
+    metrics.json. T: profile times as T = t sqrt(g/h) (default 3 evenly
+    spaced to the end). Returns the metrics dict."""
+    b = _body(case)  # refuse what cannot be compared before writing anything
+    reference_shape(b)
+    reference_motion(b)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    motion = b["motion"]
+    U = float(b["motion_params"].get("speed", 0.0))
+    Fr = abs(U) / math.sqrt(case.g * case.depth)
+    transcritical = motion in ("translating", "instantaneous") and 0.8 <= Fr <= 1.2
+    oscillating = motion == "oscillating"
+    if T is None:
+        T = [_T(case, case.t_end) * f for f in (1 / 3, 2 / 3, 1.0)]
+    times = [_t(case, x) for x in T]
+    extra = []
+    if transcritical or oscillating:
+        step = profile_interval or (case.t_end / 60 if transcritical else
+                                    float(b["motion_params"]["period"]) / 4)
+        start = case.t_end / 3 if transcritical else case.t_end / 2
+        extra = list(np.arange(start, case.t_end + 1e-9, step))
+    m = simulate(case, sorted(set(times) | set(extra)), threads=threads, progress=progress)
+    # Split the profiles: the ones asked for (for figures and tables) and the track.
+    asked = sorted({int(np.argmin([abs(t - tt) for t in m.times])) for tt in times})
+    shown = Measured(x=m.x, times=[m.times[i] for i in asked], profiles=[m.profiles[i] for i in asked],
+                     gauges=m.gauges, run=m.run)
+    truncated_too = b["shape"] == "gaussian"
+    name = label or case.name
+    metrics = {"case": case.name, "label": name, "l0": case.l0, "depth": case.depth,
+               "l0_over_h": case.l0 / case.depth, "A": body_amplitude(case), "Fr": Fr,
+               "run": m.run, "profiles": compare_profiles(case, shown)}
+    if truncated_too:
+        metrics["profiles_truncated_bed"] = compare_profiles(case, shown, truncated=True)
+    metrics["max_error_over_A"] = max((r["max_error_over_A"] for r in metrics["profiles"]), default=math.nan)
+    if shown.times:
+        plot_profiles(case, shown, out / "profiles.png", truncated_too=truncated_too, title=name)
+    gauge_rows, t_lin, lin = compare_gauges(case, m)
+    metrics["gauges"] = gauge_rows
+    if gauge_rows:
+        plot_gauges(case, m, t_lin, lin, out / "gauges.png", title=name)
+    if transcritical:
+        metrics["leading_crest"] = track_leading_crest(case, m)
+        plot_crest_track(case, metrics["leading_crest"], out / "crest_track.png", title=name)
+    if oscillating:
+        late = Measured(x=m.x, times=[t for t in m.times if t >= case.t_end / 2],
+                        profiles=[p for t, p in zip(m.times, m.profiles) if t >= case.t_end / 2],
+                        gauges=m.gauges)
+        metrics["oscillation"] = oscillation_analysis(case, late)
+        plot_spectra(case, metrics["oscillation"], out / "spectra.png", title=name)
+    (out / "table.md").write_text(f"### {name}\n\n" + profile_table(metrics["profiles"]))
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
+    return metrics
