@@ -182,10 +182,13 @@ PYBIND11_MODULE(_core, m) {
            }, "x0"_a, "x1"_a, "y0"_a, "y1"_a)
       .def("add_body",
            [](Case& c, double x_center, const std::string& shape, const py::dict& shape_params,
-              py::object motion, const py::dict& motion_params) {
+              py::object motion, const py::dict& motion_params, const std::string& mode) {
              const std::string ctx = "body." + std::to_string(c.bodies.size());
+             if (mode != "rigid" && mode != "deforming")
+               throw CaseError("'" + ctx + ".mode' = \"" + mode + "\" is not one of: rigid, deforming");
              BodySpec b;
              b.x_center = x_center;
+             b.mode = mode;
              b.shape = plugin(shape, shape_params, ctx + ".shape");
              if (py::isinstance<py::str>(motion)) {
                b.motion = plugin(motion.cast<std::string>(), motion_params, ctx + ".motion");
@@ -197,8 +200,9 @@ PYBIND11_MODULE(_core, m) {
              c.bodies.push_back(std::move(b));
            },
            "x_center"_a, "shape"_a, "shape_params"_a = py::dict(), "motion"_a,
-           "motion_params"_a = py::dict(),
-           "A body: shape by registry name, motion by name (with params) or a SeabedMotion object.")
+           "motion_params"_a = py::dict(), "mode"_a = "rigid",
+           "A body: shape by registry name, motion by name (with params) or a SeabedMotion object; "
+           "mode \"rigid\" (a solid sliding on the bed) or \"deforming\" (the bed deforms).")
       .def("set_plugin",
            [](Case& c, const std::string& what, const std::string& type, const py::dict& params) {
              PluginSpec spec = plugin(type, params, what);
@@ -225,7 +229,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("bodies", [](const Case& c) {
         py::list out;
         for (const auto& b : c.bodies)
-          out.append(py::dict("x_center"_a = b.x_center, "shape"_a = b.shape.type,
+          out.append(py::dict("x_center"_a = b.x_center, "mode"_a = b.mode, "shape"_a = b.shape.type,
                               "shape_params"_a = from_params(b.shape.params), "motion"_a = b.motion.type,
                               "motion_params"_a = from_params(b.motion.params)));
         return out;

@@ -87,6 +87,55 @@ TEST_CASE("bodies are body-fitted and displace the fluid", "[scene][msd]") {
   CHECK(msd > 20);  // ~ arc length / l0
 }
 
+TEST_CASE("a deforming bed carries its shape on the bed's own particles", "[scene][msd]") {
+  // A Gaussian 0.5 l0 high: too thin for a rigid body, carried by the bed.
+  const double A = 0.001, beta = 4000, xc = 0.04, U = 0.2;
+  auto f = [&](double s) { return A * std::exp(-beta * s * s); };
+  Case c = tank();
+  c.t_end = 0.05;
+  BodySpec b;
+  b.x_center = xc;
+  b.shape = {"gaussian", Params("body.0.shape").set("amplitude", A).set("beta", beta)};
+  b.motion = {"instantaneous", Params("body.0.motion").set("speed", U)};
+  c.bodies.push_back(b);
+  REQUIRE_THROWS_WITH(Solver(c), Catch::Contains("too thin for a rigid body"));
+  c.bodies[0].mode = "deforming";
+  Solver s(c);
+  const auto& p = s.particles();
+  // Body particles are bed rows (y = -(k + 1/2) l0) raised by f where they stand.
+  auto on_bed = [&](std::size_t i, double X) {
+    const double rest = p.position[i].y() - f(p.position[i].x() - xc - X);
+    const double rows = -rest / c.l0 - 0.5;
+    return std::abs(rows - std::round(rows)) < 1e-9 && rows > -0.5;
+  };
+  std::size_t moving = 0, raised = 0;
+  std::vector<double> x0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.body[i] == 0) {
+      CHECK(on_bed(i, 0.0));
+      ++moving;
+      raised += f(p.position[i].x() - xc) > 1e-6;
+    }
+  CHECK(raised > 20);
+  // Over the bump the water starts on the raised bed, half a spacing above it.
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.kind[i] == Kind::fluid) CHECK(p.position[i].y() >= f(p.position[i].x() - xc) + 0.25 * c.l0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.body[i] == 0) x0.push_back(p.position[i].x());
+  for (int k = 0; k < 50; ++k) s.step();
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.body[i] == 0) {
+      CHECK(p.position[i].x() == x0[m++]);  // each stays in its column
+      CHECK(on_bed(i, U * s.time()));        // riding the shape moved by U t
+      CHECK(p.velocity[i].x() == 0.0);
+    }
+  CHECK(m == moving);
+  // A deformation needs a smooth shape: a semi-ellipse's feet are vertical.
+  c.bodies[0].shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.02).set("height", 0.004)};
+  REQUIRE_THROWS_WITH(Solver(c), Catch::Contains("body.0.mode") && Catch::Contains("rigid"));
+}
+
 TEST_CASE("time step: Courant default, a user dt that breaks a limit is refused", "[scene][dt]") {
   Case c = tank();
   Solver s(c);

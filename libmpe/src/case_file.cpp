@@ -298,9 +298,10 @@ void read_bodies(const toml::table& root, Case& c) {
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const std::string context = "body." + std::to_string(i);
     const toml::table& t = *bodies[i];
-    Params p = fixed_section(t, context, {"x_center"}, {"shape", "motion"});
+    Params p = fixed_section(t, context, {"x_center", "mode"}, {"shape", "motion"});
     BodySpec b;
     b.x_center = p.number("x_center", -kBig, kBig);
+    b.mode = p.text("mode", "rigid", {"rigid", "deforming"});
     p.check_all_used();
     // Neither part has a sensible default: a body must say what it is and how it moves.
     for (const char* part : {"shape", "motion"})

@@ -202,7 +202,7 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   j.key("bodies").begin_array();
   for (const BodySpec& b : c.bodies) {
     j.begin_object();
-    j.field("x_center", b.x_center);
+    j.field("x_center", b.x_center).field("mode", b.mode);
     write_plugin(j, "shape", b.shape, b.shape_object != nullptr);
     write_plugin(j, "motion", b.motion, b.motion_object != nullptr);
     j.end_object();

@@ -180,11 +180,55 @@ void Solver::build_scene() {
     std::swap(front, next);
   }
 
-  // Bodies: body-fitted layers, greedily deduplicated.
-  std::vector<Vec2> body_points;
+  // Bodies: body-fitted layers (rigid), or the bed's own particles over the
+  // body's path (deforming), displaced to the body's initial shape.
+  std::vector<Vec2> body_points, body_rest;
   std::vector<Kind> body_kinds;
   std::vector<int> body_index;
+  std::vector<std::uint8_t> taken(nx * ny, 0);  // solid nodes a deforming bed took over
+  double water_x0 = INFINITY, water_x1 = -INFINITY;
+  for (const auto& r : case_.fluid) water_x0 = std::min(water_x0, r.x0), water_x1 = std::max(water_x1, r.x1);
+  deforming_.assign(shapes_.size(), 0);
   for (std::size_t b = 0; b < shapes_.size(); ++b) {
+    if (case_.bodies[b].mode != "deforming") continue;
+    const std::string ctx = "body." + std::to_string(b);
+    const BedShape& f = *shapes_[b];
+    const double xc = case_.bodies[b].x_center, w = f.extent();
+    // The bed's particles move with u f'(s) vertically: a steep flank would
+    // make them jump, and a vertical one is no deformation at all.
+    double slope = 0;
+    for (int k = 0; k < 4000; ++k) {
+      const double s = -w + 2 * w * k / 4000.0, ds = w / 4000.0;
+      slope = std::max(slope, std::abs(f.surface(s + ds) - f.surface(s)) / ds);
+    }
+    if (!(slope <= 1.0))
+      throw CaseError("'" + ctx + ".mode' = \"deforming\" needs a bed shape with slopes up to 1; '" +
+                      case_.bodies[b].shape.type + "' reaches " + fmt(slope) + ": use mode = \"rigid\"");
+    double x_min = 0, x_max = 0;  // travel over the run
+    for (int k = 0; k <= 2000; ++k) {
+      const double X = motions_[b]->displacement(case_.t_end * k / 2000.0);
+      x_min = std::min(x_min, X), x_max = std::max(x_max, X);
+    }
+    deforming_[b] = 1;
+    const std::size_t first = body_points.size();
+    for (long i = 0; i < nx; ++i)
+      for (long j = 0; j < ny; ++j) {
+        const int d = depth[i * ny + j];
+        const Vec2 p((i + i0 + 0.5) * l0, (j + j0 + 0.5) * l0);
+        if (d == 0 || taken[i * ny + j] || p.y() > 0 || p.x() <= water_x0 || p.x() >= water_x1 ||
+            p.x() < xc + x_min - w || p.x() > xc + x_max + w)
+          continue;
+        taken[i * ny + j] = 1;
+        body_rest.push_back(p);
+        body_points.push_back(p + Vec2(0.0, f.surface(p.x() - xc)));
+        body_kinds.push_back(d <= pressure_layers ? Kind::msd : Kind::dummy);
+        body_index.push_back(static_cast<int>(b));
+      }
+    if (body_points.size() == first)
+      throw CaseError(ctx + " (deforming) has no bed particles under its path: is it outside the water?");
+  }
+  for (std::size_t b = 0; b < shapes_.size(); ++b) {
+    if (deforming_[b]) continue;
     const double xc = case_.bodies[b].x_center;
     const std::size_t first = body_points.size();
     for (int k = 0; k < layers; ++k) {
@@ -196,13 +240,15 @@ void Solver::build_scene() {
           clash = (body_points[m] - p).squaredNorm() < 0.36 * l0 * l0;
         if (clash) continue;
         body_points.push_back(p);
+        body_rest.push_back(p);
         body_kinds.push_back(k < pressure_layers ? Kind::msd : Kind::dummy);
         body_index.push_back(static_cast<int>(b));
       }
     }
     if (body_points.size() == first)
       throw CaseError("body." + std::to_string(b) + " has no particles at l0 = " + fmt(l0) +
-                      " (is its shape smaller than l0?)");
+                      ": it is too thin for a rigid body (a Gaussian needs amplitude > 3/4 l0); make l0 "
+                      "smaller, or carry a smooth shape on the bed with mode = \"deforming\"");
   }
   Vec2 lo_corner(INFINITY, INFINITY), hi_corner(-INFINITY, -INFINITY);
   for (const Vec2& q : body_points) {
@@ -210,8 +256,10 @@ void Solver::build_scene() {
     hi_corner = hi_corner.cwiseMax(q + Vec2(l0, l0));
   }
   auto near_body = [&](const Vec2& p) {
-    for (std::size_t b = 0; b < shapes_.size(); ++b)
-      if (shapes_[b]->inside(p.x() - case_.bodies[b].x_center, p.y())) return true;
+    for (std::size_t b = 0; b < shapes_.size(); ++b) {
+      const double s = p.x() - case_.bodies[b].x_center;
+      if (deforming_[b] ? p.y() < shapes_[b]->surface(s) : shapes_[b]->inside(s, p.y())) return true;
+    }
     if ((p.array() < lo_corner.array()).any() || (p.array() > hi_corner.array()).any()) return false;
     for (const Vec2& q : body_points)
       if ((q - p).squaredNorm() < 0.5625 * l0 * l0) return true;  // closer than 0.75 l0
@@ -224,23 +272,37 @@ void Solver::build_scene() {
     for (long i = std::max(i0, lo(r.x0)); i <= std::min(i1, hi(r.x1)); ++i)
       for (long j = std::max(j0, lo(r.y0)); j <= std::min(j1, hi(r.y1)); ++j)
         if (covers(r, i, j) && !solid[(i - i0) * ny + (j - j0)]) is_fluid[(i - i0) * ny + (j - j0)] = 1;
-  for (long i = 0; i < nx; ++i)
+  // Over a deforming bed raised by f, a column drops its round(f / l0) lowest
+  // rows and the rest moves by the remainder, so that it starts on the bed;
+  // the surface is then off by at most l0/2 per column (settling evens it).
+  auto bed_rise = [&](double x) {
+    double f = 0;
+    for (std::size_t b = 0; b < shapes_.size(); ++b)
+      if (deforming_[b]) f += shapes_[b]->surface(x - case_.bodies[b].x_center);
+    return f;
+  };
+  for (long i = 0; i < nx; ++i) {
+    const double x = (i + i0 + 0.5) * l0, f = bed_rise(x);
+    const long drop = std::lround(f / l0);
+    long row = 0;  // fluid rows of this column from the bottom
     for (long j = 0; j < ny; ++j)
       if (is_fluid[i * ny + j]) {
-        const Vec2 p((i + i0 + 0.5) * l0, (j + j0 + 0.5) * l0);
+        if (row++ < drop) continue;
+        const Vec2 p(x, (j + j0 + 0.5) * l0 + f - drop * l0);
         if (!near_body(p)) particles_.add(p, Kind::fluid);
       }
+  }
   for (long i = 0; i < nx; ++i)
     for (long j = 0; j < ny; ++j) {
       const int d = depth[i * ny + j];
-      if (d == 0) continue;
+      if (d == 0 || taken[i * ny + j]) continue;
       particles_.add(Vec2((i + i0 + 0.5) * l0, (j + j0 + 0.5) * l0),
                      d <= pressure_layers ? Kind::wall : Kind::dummy);
     }
   body_origin_.assign(particles_.size(), Vec2::Zero());
   for (std::size_t m = 0; m < body_points.size(); ++m) {
     particles_.add(body_points[m], body_kinds[m], body_index[m]);
-    body_origin_.push_back(body_points[m]);
+    body_origin_.push_back(body_rest[m]);
   }
   if (particles_.count(Kind::fluid) == 0) throw CaseError("the fluid regions hold no particle at this l0");
 }
@@ -333,8 +395,17 @@ void Solver::move_bodies(double t_new) {
   for (long i = 0; i < n; ++i) {
     const int b = particles_.body[i];
     if (b < 0) continue;
-    r_star_[i] = body_origin_[i] + Vec2(X[b], 0.0);
-    v_star_[i] = Vec2(u[b], 0.0);
+    if (deforming_[b]) {
+      // The bed's particle stays in its column and rides the moving shape.
+      const BedShape& f = *shapes_[b];
+      const double s = body_origin_[i].x() - case_.bodies[b].x_center;
+      const double y_new = f.surface(s - X[b]), y_old = f.surface(s - (X[b] - u[b] * dt_));
+      r_star_[i] = body_origin_[i] + Vec2(0.0, y_new);
+      v_star_[i] = Vec2(0.0, (y_new - y_old) / dt_);
+    } else {
+      r_star_[i] = body_origin_[i] + Vec2(X[b], 0.0);
+      v_star_[i] = Vec2(u[b], 0.0);
+    }
     particles_.velocity[i] = v_star_[i];
   }
 }

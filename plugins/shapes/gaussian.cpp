@@ -11,19 +11,19 @@ namespace {
 
 class Gaussian final : public BedShape {
  public:
-  Gaussian(double A, double beta, double l0) : A_(A), beta_(beta) {
-    if (A_ <= 0.75 * l0)
-      throw CaseError("gaussian amplitude " + std::to_string(A_) + " m is not above 3/4 l0 = " +
-                      std::to_string(0.75 * l0) + " m: the bed cannot resolve it (make l0 smaller)");
-    half_width_ = std::sqrt(std::log(A_ / (0.75 * l0)) / beta_);
-  }
+  // Below 3/4 l0 nothing is left to build particles on (half_width 0): a
+  // rigid body refuses that, a deforming bed follows surface() regardless.
+  Gaussian(double A, double beta, double l0)
+      : A_(A), beta_(beta), half_width_(A > 0.75 * l0 ? std::sqrt(std::log(A / (0.75 * l0)) / beta) : 0.0) {}
   double height(double s) const override {
     return std::abs(s) <= half_width_ ? A_ * std::exp(-beta_ * s * s) : 0.0;
   }
   double half_width() const override { return half_width_; }
+  double surface(double s) const override { return A_ * std::exp(-beta_ * s * s); }
+  double extent() const override { return std::sqrt(std::log(1e6) / beta_); }
 
  private:
-  double A_, beta_, half_width_ = 0;
+  double A_, beta_, half_width_;
 };
 
 }  // namespace

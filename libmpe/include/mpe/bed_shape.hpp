@@ -15,6 +15,11 @@ class BedShape {
   virtual double height(double s) const = 0;
   // The body occupies s in [-half_width, half_width] (m).
   virtual double half_width() const = 0;
+  // The untruncated profile and the |s| beyond which it is negligible (below
+  // 1e-6 of its peak): a deforming bed follows these, not the particle-built
+  // height(), which may stop where the body gets thinner than a particle.
+  virtual double surface(double s) const { return height(s); }
+  virtual double extent() const { return half_width(); }
   // Whether (s, y) lies inside the body.
   virtual bool inside(double s, double y) const { return y >= 0 && y < height(s); }
   // Particle layer k: the surface offset inward along the normal by (k + 1/2) l0,

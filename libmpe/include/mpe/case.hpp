@@ -27,6 +27,12 @@ struct BodySpec {
   double x_center = 0;  // initial position of the body centre (m)
   PluginSpec shape;     // from the bed-shape registry
   PluginSpec motion;    // from the seabed-motion registry
+  // "rigid": a solid body sliding on the bed (Lee et al.'s bump), body-fitted
+  // layers. "deforming": the bed itself deforms, y_bed = f(x - x_c - X(t))
+  // (the seabed deformation of Hammack-type theory, Michele et al.): the
+  // bed's own particles over the body's path move vertically with it, so a
+  // smooth shape of any amplitude, even below l0, is carried without steps.
+  std::string mode = "rigid";
   // Set directly from C++ or Python, these take the place of the specs.
   std::shared_ptr<BedShape> shape_object;
   std::shared_ptr<SeabedMotion> motion_object;

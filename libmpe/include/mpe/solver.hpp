@@ -67,6 +67,7 @@ class Solver {
 
   Particles particles_;
   std::vector<Vec2> body_origin_;   // initial position of each body particle (index = particle)
+  std::vector<std::uint8_t> deforming_;  // per body: the bed deforms (1) or the body slides (0)
   // scratch, sized once
   std::vector<Vec2> r_star_, v_star_, accel_, built_at_, shift_;
   std::vector<double> n_star_;
