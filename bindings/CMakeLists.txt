@@ -29,8 +29,12 @@ if(SKBUILD)
 endif()
 
 if(MPE_BUILD_TESTS)
+  # Two entries, so that ctest -j runs the coarse validation studies beside the rest.
+  set(tests ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   add_test(NAME pytest
-    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(pytest PROPERTIES TIMEOUT 600
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider --ignore=${tests}/test_validation.py ${tests})
+  add_test(NAME pytest_validation
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${tests}/test_validation.py)
+  set_tests_properties(pytest pytest_validation PROPERTIES TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${MPE_PYTHON_DIR};OMP_NUM_THREADS=1;MPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()

@@ -69,11 +69,12 @@ def _studies(args) -> int:
     level = "coarse" if args.coarse else "full"
     out = Path(args.out) if args.out else Path("out") / f"studies_{level}"
     source = Path(args.source).resolve()
-    done = studies.run_studies(source, out, only=args.only, level=level, threads=args.threads)
+    done = studies.run_studies(source, out, only=args.only, level=level, threads=args.threads,
+                               reuse=args.reuse)
     for name, (_, table) in done.items():
         print(f"## {studies.STUDIES[name][0]}\n\n{table}")
     if args.docs:
-        print("written:", studies.write_docs(done, out, Path(args.docs), level))
+        print("written:", studies.write_docs(out, Path(args.docs)))
     return 0
 
 
@@ -108,6 +109,8 @@ def main(argv=None) -> int:
     s.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
     s.add_argument("--out", help="directory for the runs (default out/studies_<level>)")
     s.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
+    s.add_argument("--reuse", action="store_true",
+                   help="keep the metrics of runs already in --out for the same case and l0")
     s.set_defaults(func=_studies)
     args = parser.parse_args(argv)
     try:

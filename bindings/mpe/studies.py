@@ -19,14 +19,14 @@ import numpy as np
 from . import _core
 from .validation import markdown_table, profile_table, validate
 
-# l0 of study 1 as fractions of h = 0.2 m: A = 0.005 m must stay above 3/4 l0
-# for the bed to hold it, so the coarsest is h/32.
-SMALL_RESOLUTIONS = {"full": [32, 40, 60, 80], "coarse": [32, 40]}
-LEE_FR = ["082", "089", "101"]
+# l0 of study 1 as fractions of h = 0.2 m (A = 0.005 m is h/40: the bed
+# deforms, so even A < l0 is carried).
+SMALL_RESOLUTIONS = {"full": [20, 30, 40, 60], "coarse": [20, 30]}
+LEE_FR = ["101", "082", "089"]
 # Lee: a flume cut to 5.6 m and 6 s (the gauges at 49.3 h and 70 h have seen
 # the bump pass; nothing has come back from the walls).
 LEE_CUT = {"full": ["scene.tank.length=5.6", "time.end=6.0"],
-           "coarse": ["scene.l0=0.004", "scene.tank.length=4.0", "time.end=3.5"]}
+           "coarse": ["scene.l0=0.004", "scene.tank.length=4.0", "time.end=2.6"]}
 SENSITIVITY = [
     ("defaults", []),
     ("free surface: number density only", ['free_surface.type="number_density"']),
@@ -36,13 +36,25 @@ SENSITIVITY = [
     ("artificial viscosity alpha 0.02", ["stabiliser.alpha=0.02"]),
     ("sound speed factor 10", ["physics.sound_speed_factor=10"]),
     ("r_e = 4.0 l0", ["scene.re_over_l0=4.0"]),
-    ("0.3 s of damped settling first", ["scene.settle_time=0.3"]),
+    ("no settling before t = 0", ["scene.settle_time=0"]),
+    ("rigid body instead of a deforming bed", ['body.0.mode="rigid"']),
 ]
 MICHELE_T = [1.05, 4.2, 6.3]
 
 
 def _case(source, name, overrides):
     return _core.load_case(str(source / "cases" / f"{name}.toml"), list(overrides))
+
+
+def _validate(case, out_dir, reuse, **kw):
+    """validate(), or with `reuse` the metrics of an earlier run of the same
+    case and l0 already in out_dir (to rebuild the docs without rerunning)."""
+    f = Path(out_dir) / "metrics.json"
+    if reuse and f.exists():
+        m = json.loads(f.read_text())
+        if m.get("case") == case.name and m.get("l0") == case.l0:
+            return m
+    return validate(case, out_dir, **kw)
 
 
 def _order(l0, err):
@@ -52,47 +64,47 @@ def _order(l0, err):
     return float(np.polyfit(np.log(l0), np.log(err), 1)[0])
 
 
-def study_small_gaussian(source, out, level, threads=None, progress=None):
-    h = 0.2
+def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=False):
+    h, A = 0.2, 0.005
     runs = []
     extra = [] if level == "full" else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
     T = MICHELE_T if level == "full" else [1.05, 4.2]
     for n in SMALL_RESOLUTIONS[level]:
         case = _case(source, "gaussian_small", [f"scene.l0={h / n!r}"] + extra)
-        m = validate(case, out / f"small_h{n}", T=T, threads=threads, progress=progress,
+        m = _validate(case, out / f"small_h{n}", reuse, T=T, threads=threads, progress=progress,
                      label=f"A = 0.005 m, l0 = h/{n}")
         runs.append((n, m))
     l0 = [h / n for n, _ in runs]
     full = [m["max_error_over_A"] for _, m in runs]
-    trunc = [max(r["max_error_over_A"] for r in m["profiles_truncated_bed"]) for _, m in runs]
-    summary = {"l0": l0, "max_error_over_A": full, "max_error_over_A_truncated_bed": trunc,
-               "order": _order(l0, full), "order_truncated_bed": _order(l0, trunc),
+    rms = [max(r["rms_error_over_A"] for r in m["profiles"]) for _, m in runs]
+    summary = {"l0": l0, "max_error_over_A": full, "rms_error_over_A": rms,
+               "order": _order(l0, full), "order_rms": _order(l0, rms),
                "runs": {f"h/{n}": m for n, m in runs}}
-    rows = [[f"h/{n}", f"{m['run']['particles']['total']:,}", f"{m['run']['wall_seconds']:.0f}",
-             f"{m['max_error_over_A']:.3f}", f"{tr:.3f}"]
+    rows = [[f"h/{n}", f"{A / (h / n):.2f}", f"{m['run']['particles']['total']:,}",
+             f"{m['run']['wall_seconds']:.0f}", f"{m['max_error_over_A']:.3f}", f"{e:.3f}"]
             + [f"{r['max_error_over_A']:.3f}" for r in m["profiles"]]
-            for (n, m), tr in zip(runs, trunc)]
-    table = markdown_table(["l0", "particles", "wall s", "max err / A", "max err / A (bed as built)"]
-                           + [f"T = {t}" for t in T], rows)
-    table += (f"\nObserved order (max error against l0): {summary['order']:.2f} against the "
-              f"Gaussian, {summary['order_truncated_bed']:.2f} against the bed as built.\n")
+            for (n, m), e in zip(runs, rms)]
+    table = markdown_table(["l0", "A / l0", "particles", "wall s", "max err / A", "rms err / A (worst T)"]
+                           + [f"max err / A at T = {t}" for t in T], rows)
+    table += (f"\nObserved order of the error against l0 (least squares over the resolutions): "
+              f"{summary['order']:.2f} for the max, {summary['order_rms']:.2f} for the rms.\n")
     return summary, table
 
 
-def study_paper_gaussian(source, out, level, threads=None, progress=None):
+def study_paper_gaussian(source, out, level, threads=None, progress=None, reuse=False):
     over = [] if level == "full" else ["scene.l0=0.01", "time.end=0.6"]
     T = MICHELE_T if level == "full" else [1.05, 4.2]
     case = _case(source, "gaussian_michele", over)
-    m = validate(case, out / "paper_gaussian", T=T, threads=threads, progress=progress,
+    m = _validate(case, out / "paper_gaussian", reuse, T=T, threads=threads, progress=progress,
                  label=f"A = 0.045 m, l0 = {case.l0:g} m")
     return m, profile_table(m["profiles"])
 
 
-def study_lee(source, out, level, threads=None, progress=None):
+def study_lee(source, out, level, threads=None, progress=None, reuse=False):
     results, rows = {}, []
     for fr in LEE_FR if level == "full" else ["101"]:
         case = _case(source, f"lee_fr{fr}", LEE_CUT[level])
-        m = validate(case, out / f"lee_fr{fr}", threads=threads, progress=progress,
+        m = _validate(case, out / f"lee_fr{fr}", reuse, threads=threads, progress=progress,
                      label=f"Lee et al., Fr = {int(fr) / 100:.2f}, l0 = {case.l0:g} m")
         results[fr] = m
         c = m["leading_crest"]
@@ -104,10 +116,10 @@ def study_lee(source, out, level, threads=None, progress=None):
     return results, table
 
 
-def study_oscillating(source, out, level, threads=None, progress=None):
-    over = [] if level == "full" else ["scene.l0=0.01", "time.end=4.0"]
+def study_oscillating(source, out, level, threads=None, progress=None, reuse=False):
+    over = [] if level == "full" else ["scene.l0=0.01", "time.end=5.0"]
     case = _case(source, "oscillating_long", over)
-    m = validate(case, out / "oscillating", T=[], threads=threads, progress=progress,
+    m = _validate(case, out / "oscillating", reuse, T=[], threads=threads, progress=progress,
                  label=f"oscillating MSD, l0 = {case.l0:g} m")
     o = m["oscillation"]
     rows = [[name, *[f"{s['peaks'][n]['frequency']:.3f} Hz: {s['peaks'][n]['amplitude'] / case.depth:.2e}"
@@ -116,20 +128,21 @@ def study_oscillating(source, out, level, threads=None, progress=None):
     table = markdown_table(["gauge", "peak near f (amplitude/h)", "near 2f", "near 3f"], rows)
     table += (f"\nRadiated wavelength: MPE {o['wavelength_mpe']:.4f} m, dispersion relation "
               f"{o['wavelength_dispersion']:.4f} m, error {100 * o['wavelength_error']:+.2f} % "
+              f"({100 * o['wavelength_error_vs_linear_fit']:+.2f} % against the same fit to linear theory) "
               f"(the same fit to linear theory gives k = {o['k_linear_fit']:.3f} 1/m against "
               f"{o['k_dispersion']:.3f}).\n")
     return m, table
 
 
-def study_sensitivity(source, out, level, threads=None, progress=None):
-    n = 40 if level == "full" else 32
+def study_sensitivity(source, out, level, threads=None, progress=None, reuse=False):
+    n = 30 if level == "full" else 20
     extra = [] if level == "full" else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
     T = MICHELE_T if level == "full" else [1.05, 4.2]
     variants = SENSITIVITY if level == "full" else SENSITIVITY[:2]
     results, rows = {}, []
     for i, (label, over) in enumerate(variants):
         case = _case(source, "gaussian_small", [f"scene.l0={0.2 / n!r}"] + extra + over)
-        m = validate(case, out / f"sensitivity_{i}", T=T, threads=threads, progress=progress,
+        m = _validate(case, out / f"sensitivity_{i}", reuse, T=T, threads=threads, progress=progress,
                      label=f"{label} (h/{n})")
         results[label] = m
         rows.append([label, f"{m['max_error_over_A']:.3f}",
@@ -149,16 +162,16 @@ STUDIES = {
 }
 
 
-def run_studies(source, out, *, only=None, level="full", threads=None, progress=None):
+def run_studies(source, out, *, only=None, level="full", threads=None, progress=None, reuse=False):
     """Run the studies into `out` (a directory per run); returns
-    {name: (results, markdown table)} and writes out/studies.json."""
+    {name: (results, markdown table)} and writes out/<study>.json and .md."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     done = {}
     for name, (title, fn) in STUDIES.items():
         if only and name not in only:
             continue
-        results, table = fn(Path(source), out, level, threads=threads, progress=progress)
+        results, table = fn(Path(source), out, level, threads=threads, progress=progress, reuse=reuse)
         done[name] = (results, table)
         (out / f"{name}.md").write_text(f"## {title}\n\n{table}")
         (out / f"{name}.json").write_text(json.dumps(results, indent=1, default=float))
@@ -176,10 +189,14 @@ def copy_figures(run_dir: Path, docs: Path, prefix: str):
     return names
 
 
-def write_docs(done, out: Path, docs: Path, level="full"):
-    """docs/validation.md: every study's table and figures (PNG copies in
+def write_docs(out: Path, docs: Path):
+    """docs/validation.md from every study found in `out` (its <study>.json
+    and .md, in study order): tables and figures (PNG copies in
     docs/validation/), with docs/validation_findings.md (hand-written) first."""
-    docs = Path(docs)
+    out, docs = Path(out), Path(docs)
+    done = {name: (json.loads((out / f"{name}.json").read_text()),
+                   (out / f"{name}.md").read_text().split("\n", 2)[2])
+            for name in STUDIES if (out / f"{name}.json").exists()}
     docs.mkdir(parents=True, exist_ok=True)
     lines = ["# Validation", "",
              "Generated by `python -m mpe studies --docs docs` (the full studies, about 1.5 hours on "

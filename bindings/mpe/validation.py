@@ -331,11 +331,12 @@ def oscillation_analysis(case, m: Measured):
     w0, w1 = case_x_range(case)
     lam = 2 * math.pi / k
     for t, eta in zip(m.times, m.profiles):
-        for side, (lo, hi) in {"left": (b["x_center"] - half - 2.0 * lam, b["x_center"] - half - 0.25 * lam),
-                               "right": (b["x_center"] + half + 0.25 * lam, b["x_center"] + half + 2.0 * lam)}.items():
+        # Half a wavelength clear of the body's reach (its near field), 1.25 long.
+        for side, (lo, hi) in {"left": (b["x_center"] - half - 1.75 * lam, b["x_center"] - half - 0.5 * lam),
+                               "right": (b["x_center"] + half + 0.5 * lam, b["x_center"] + half + 1.75 * lam)}.items():
             lo, hi = max(lo, w0 + case.depth), min(hi, w1 - case.depth)
             sel = (m.x >= lo) & (m.x <= hi)
-            if hi - lo < lam:
+            if hi - lo < 1.2 * lam:
                 continue
             lin = linear_reference(case, m.x[sel], t)
             fits.append({"t": t, "side": side, "window": [lo, hi],
@@ -346,6 +347,7 @@ def oscillation_analysis(case, m: Measured):
     return {"frequency": f0, "k_dispersion": k, "wavelength_dispersion": lam,
             "k_mpe": k_m, "wavelength_mpe": 2 * math.pi / k_m if fits else math.nan,
             "wavelength_error": (k / k_m - 1) if fits else math.nan,
+            "wavelength_error_vs_linear_fit": (k_l / k_m - 1) if fits else math.nan,
             "k_linear_fit": k_l, "fits": fits, "spectra": spectra}
 
 
@@ -478,14 +480,14 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     if transcritical or oscillating:
         step = profile_interval or (case.t_end / 60 if transcritical else
                                     float(b["motion_params"]["period"]) / 4)
-        start = case.t_end / 3 if transcritical else case.t_end / 2
+        start = case.t_end / 3 if transcritical else 0.6 * case.t_end
         extra = list(np.arange(start, case.t_end + 1e-9, step))
     m = simulate(case, sorted(set(times) | set(extra)), threads=threads, progress=progress)
     # Split the profiles: the ones asked for (for figures and tables) and the track.
     asked = sorted({int(np.argmin([abs(t - tt) for t in m.times])) for tt in times})
     shown = Measured(x=m.x, times=[m.times[i] for i in asked], profiles=[m.profiles[i] for i in asked],
                      gauges=m.gauges, run=m.run)
-    truncated_too = b["shape"] == "gaussian"
+    truncated_too = b["shape"] == "gaussian" and b["mode"] == "rigid"  # cut where thinner than 3/4 l0
     name = label or case.name
     metrics = {"case": case.name, "label": name, "l0": case.l0, "depth": case.depth,
                "l0_over_h": case.l0 / case.depth, "A": body_amplitude(case), "Fr": Fr,
@@ -503,8 +505,10 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
         metrics["leading_crest"] = track_leading_crest(case, m)
         plot_crest_track(case, metrics["leading_crest"], out / "crest_track.png", title=name)
     if oscillating:
-        late = Measured(x=m.x, times=[t for t in m.times if t >= case.t_end / 2],
-                        profiles=[p for t, p in zip(m.times, m.profiles) if t >= case.t_end / 2],
+        # The wave train within two wavelengths is established after about
+        # 2 lambda / c_g: fit the last 40 % of the run.
+        late = Measured(x=m.x, times=[t for t in m.times if t >= 0.6 * case.t_end],
+                        profiles=[p for t, p in zip(m.times, m.profiles) if t >= 0.6 * case.t_end],
                         gauges=m.gauges)
         metrics["oscillation"] = oscillation_analysis(case, late)
         plot_spectra(case, metrics["oscillation"], out / "spectra.png", title=name)

@@ -272,18 +272,24 @@ void Solver::build_scene() {
     for (long i = std::max(i0, lo(r.x0)); i <= std::min(i1, hi(r.x1)); ++i)
       for (long j = std::max(j0, lo(r.y0)); j <= std::min(j1, hi(r.y1)); ++j)
         if (covers(r, i, j) && !solid[(i - i0) * ny + (j - j0)]) is_fluid[(i - i0) * ny + (j - j0)] = 1;
-  // Over a deforming bed raised by f, a column drops its round(f / l0) lowest
-  // rows and the rest moves by the remainder, so that it starts on the bed;
-  // the surface is then off by at most l0/2 per column (settling evens it).
+  // Over a deforming bed raised by f, a column drops whole rows from the
+  // bottom and the rest moves by the remainder, so that it starts on the bed.
+  // The rows to drop are rounded with the error carried from column to
+  // column: the water missing or in excess then alternates at the column
+  // scale, where settling evens it out in a few steps, and adds up to less
+  // than one particle over the bump (rounding each column alone would leave
+  // a mound or a dip as wide as the bump).
   auto bed_rise = [&](double x) {
     double f = 0;
     for (std::size_t b = 0; b < shapes_.size(); ++b)
       if (deforming_[b]) f += shapes_[b]->surface(x - case_.bodies[b].x_center);
     return f;
   };
+  double carry = 0;  // m of water height still to remove
   for (long i = 0; i < nx; ++i) {
     const double x = (i + i0 + 0.5) * l0, f = bed_rise(x);
-    const long drop = std::lround(f / l0);
+    const long drop = std::max(0L, std::lround((f + carry) / l0));
+    carry = f > 0 ? f + carry - drop * l0 : 0.0;
     long row = 0;  // fluid rows of this column from the bottom
     for (long j = 0; j < ny; ++j)
       if (is_fluid[i * ny + j]) {

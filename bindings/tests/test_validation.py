@@ -1,0 +1,84 @@
+"""Coarse versions of validation studies 1, 3 and 4 (python -m mpe studies
+--coarse), with tolerances that fail when the physics breaks. How each was
+chosen is stated next to it; the full studies are docs/validation.md."""
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mpe
+from mpe import studies, validation
+
+SOURCE = Path(os.environ.get("MPE_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    return tmp_path_factory.mktemp("studies")
+
+
+def test_small_gaussian_converges_to_linear_theory(out):
+    summary, table = studies.study_small_gaussian(SOURCE, out, "coarse", progress=False)
+    coarse, fine = summary["runs"]["h/20"], summary["runs"]["h/30"]
+    # Finer particles, closer to the theory: the error must fall with l0.
+    assert fine["max_error_over_A"] < coarse["max_error_over_A"]
+    for m in (coarse, fine):
+        for r in m["profiles"]:
+            # The crest at T = 1.05 and 4.2 within 0.005 h (A/5) of linear theory,
+            # where MPE measured 0.001-0.003 h: a factor 2 of margin; a bed
+            # that stands l0/2 too tall (the old layer convention) gave 0.003-0.02 h.
+            assert abs(r["crest_diff"]) < 0.005, r
+            assert r["missing"] == 0  # every gauge along the profile could read
+    assert (out / "small_h30" / "profiles.png").stat().st_size > 10_000
+    saved = json.loads((out / "small_h30" / "metrics.json").read_text())
+    assert saved["max_error_over_A"] == pytest.approx(fine["max_error_over_A"])
+    assert "| T |" in table.replace("| l0 |", "| T |") and "Observed order" in table
+
+
+def test_lee_leading_crest_travels_at_the_kdv_speed(out):
+    results, table = studies.study_lee(SOURCE, out, "coarse", progress=False)
+    c = results["101"]["leading_crest"]
+    # At Fr = 1.01 an elevation forms on the bump's front and leads it. Its
+    # speed against KdV's sqrt(gh)(1 + a/2h) for the measured a: within 4 %
+    # (the full study's target is 2 %; at h/10 and t < 2.6 s the crest is
+    # still growing, which lags its speed behind the one of its amplitude).
+    assert c["a_over_h"] > 0.1
+    assert abs(c["speed_error"]) < 0.04, c
+    assert c["speed"] > c["body_speed"]  # it outruns the bump
+    assert (out / "lee_fr101" / "crest_track.png").exists()
+
+
+def test_oscillating_msd_radiates_the_dispersion_relation_wavelength(out):
+    m, table = studies.study_oscillating(SOURCE, out, "coarse", progress=False)
+    o = m["oscillation"]
+    # The same sinusoid fit applied to linear theory recovers the dispersion
+    # relation's k within 3 % over t = 3-5 s: the fit's floor on a wave train
+    # still forming. MPE at h/10 within 5 % of that fit (the full study at
+    # h/20 targets 3 % against the dispersion relation).
+    assert o["k_linear_fit"] == pytest.approx(o["k_dispersion"], rel=0.03)
+    assert abs(o["wavelength_error_vs_linear_fit"]) < 0.05, o
+    for name, s in o["spectra"].items():
+        # The strongest line is the forcing frequency (5 s record: 0.2 Hz bins).
+        f, a = np.array(s["f"]), np.array(s["amplitude"])
+        assert abs(f[np.argmax(a)] - o["frequency"]) <= 0.2, name
+    assert (out / "oscillating" / "spectra.png").exists()
+
+
+def test_reference_motion_is_the_plugins_own():
+    c = mpe.load_case(str(SOURCE / "cases" / "gaussian_small.toml"))
+    motion = validation.reference_motion(c.bodies[0])
+    t = np.array([0.0, 5e-4, 1e-3, 0.5])
+    assert np.allclose(motion.displacement(t), [0, 0.5 * 1e3 * 25e-8, 5e-4, 0.4995])
+    assert np.allclose(motion.velocity(t), [0, 0.5, 1.0, 1.0])
+
+
+def test_validate_command_refuses_a_case_it_cannot_compare(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "mpe", "validate", str(SOURCE / "cases" / "still_water.toml"),
+                        "--out", str(tmp_path / "v")], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "exactly one body" in r.stderr
+    assert not (tmp_path / "v").exists()  # nothing half-written
