@@ -47,14 +47,9 @@ def _case(source, name, overrides):
 
 
 def _validate(case, out_dir, reuse, **kw):
-    """validate(), or with `reuse` the metrics of an earlier run of the same
-    case and l0 already in out_dir (to rebuild the docs without rerunning)."""
-    f = Path(out_dir) / "metrics.json"
-    if reuse and f.exists():
-        m = json.loads(f.read_text())
-        if m.get("case") == case.name and m.get("l0") == case.l0:
-            return m
-    return validate(case, out_dir, **kw)
+    """validate(); with `reuse`, from the measurements an earlier run of the
+    same case and l0 left in out_dir (metrics and figures are recomputed)."""
+    return validate(case, out_dir, reuse=reuse, **kw)
 
 
 def _order(l0, err):

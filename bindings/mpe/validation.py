@@ -170,6 +170,44 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     return out
 
 
+def save_measured(path, case, m: Measured):
+    g = m.gauges
+    np.savez_compressed(path, case=case.name, l0=case.l0, x=m.x, times=np.array(m.times),
+                        profiles=np.array(m.profiles).reshape(len(m.times), len(m.x)),
+                        gauge_t=g.t, gauge_names=np.array(g.names, dtype=str),
+                        gauge_eta=g.elevations, run=json.dumps(m.run))
+
+
+def load_measured(path, case):
+    """A saved Measured of the same case and l0, or None."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    d = np.load(path)
+    if str(d["case"]) != case.name or float(d["l0"]) != case.l0:
+        return None
+    return Measured(x=d["x"], times=list(d["times"]), profiles=list(d["profiles"]),
+                    gauges=GaugeSeries(d["gauge_t"], [str(n) for n in d["gauge_names"]], d["gauge_eta"]),
+                    run=json.loads(str(d["run"])))
+
+
+def smooth(eta, width=5):
+    """Running median over `width` samples (profiles are sampled every l0/2,
+    so 5 spans 2 l0): the surface of a particle method is rough at the
+    particle scale, and a single surface particle standing proud of its
+    neighbours is not a wave. NaNs are ignored."""
+    eta = np.asarray(eta, float)
+    half = width // 2
+    pad = np.pad(eta, half, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(pad, width)
+    with np.errstate(all="ignore"):
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.nanmedian(windows, axis=1)
+
+
 # --------------------------------------------------------------------------
 # Comparing with the theory
 # --------------------------------------------------------------------------
@@ -196,13 +234,15 @@ def wave_window(case, t):
 
 def compare_profiles(case, m: Measured, *, truncated=False):
     """One row per profile time: crest and trough (eta/h) of MPE and linear
-    theory, their differences over h, and max |eta - eta_lin| / A."""
+    theory, their differences over h, and max |eta - eta_lin| / A, with the
+    MPE profile smoothed over 2 l0 (smooth(); the raw maximum is kept too)."""
     A, h = body_amplitude(case), case.depth
     rows = []
     for t, eta in zip(m.times, m.profiles):
         lo, hi = wave_window(case, t)
         sel = (m.x >= lo) & (m.x <= hi) & np.isfinite(eta)
-        x, e = m.x[sel], eta[sel]
+        x, raw = m.x[sel], eta[sel]
+        e = smooth(raw)
         lin = linear_reference(case, x, t, truncated=truncated)
         c_s, xc_s, t_s, xt_s = ref.crest_trough(x, e)
         c_l, xc_l, t_l, xt_l = ref.crest_trough(x, lin)
@@ -215,6 +255,7 @@ def compare_profiles(case, m: Measured, *, truncated=False):
             "trough_mpe": t_s / h, "trough_linear": t_l / h, "trough_diff": (t_s - t_l) / h,
             "max_error_over_A": float(np.max(np.abs(e - lin)) / A),
             "rms_error_over_A": float(np.sqrt(np.mean((e - lin) ** 2)) / A),
+            "max_error_over_A_unsmoothed": float(np.max(np.abs(raw - lin)) / A),
         })
     return rows
 
@@ -256,6 +297,7 @@ def track_leading_crest(case, m: Measured, *, ahead=None):
         X = float(np.asarray(motion.displacement(np.array([t])))[0])
         lo = b["x_center"] + X + half  # ahead of the body's front
         hi = case_x_range(case)[1] - 2 * case.depth
+        eta = smooth(eta)
         sel = (m.x > lo) & (m.x < hi) & np.isfinite(eta)
         if sel.sum() < 3:
             continue
@@ -458,11 +500,14 @@ def profile_table(rows):
 # --------------------------------------------------------------------------
 # One case
 # --------------------------------------------------------------------------
-def validate(case, out, *, T=None, profile_interval=None, threads=None, progress=None, label=None):
+def validate(case, out, *, T=None, profile_interval=None, threads=None, progress=None, label=None,
+             reuse=False):
     """Run `case`, compare with its reference, write into `out`:
-    profiles.png, gauges.png, (crest_track.png | spectra.png), table.md and
-    metrics.json. T: profile times as T = t sqrt(g/h) (default 3 evenly
-    spaced to the end). Returns the metrics dict."""
+    profiles.png, gauges.png, (crest_track.png | spectra.png), table.md,
+    metrics.json and measured.npz (the raw profiles and gauges). T: profile
+    times as T = t sqrt(g/h) (default 3 evenly spaced to the end). reuse:
+    take measured.npz of an earlier run of the same case and l0 instead of
+    running again (to recompute metrics and figures). Returns the metrics."""
     b = _body(case)  # refuse what cannot be compared before writing anything
     reference_shape(b)
     reference_motion(b)
@@ -482,7 +527,12 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
                                     float(b["motion_params"]["period"]) / 4)
         start = case.t_end / 3 if transcritical else 0.6 * case.t_end
         extra = list(np.arange(start, case.t_end + 1e-9, step))
-    m = simulate(case, sorted(set(times) | set(extra)), threads=threads, progress=progress)
+    wanted = sorted(set(times) | set(extra))
+    saved = out / "measured.npz"
+    m = load_measured(saved, case) if reuse else None
+    if m is None or len(m.times) != len(wanted):
+        m = simulate(case, wanted, threads=threads, progress=progress)
+        save_measured(saved, case, m)
     # Split the profiles: the ones asked for (for figures and tables) and the track.
     asked = sorted({int(np.argmin([abs(t - tt) for t in m.times])) for tt in times})
     shown = Measured(x=m.x, times=[m.times[i] for i in asked], profiles=[m.profiles[i] for i in asked],

@@ -69,6 +69,18 @@ def test_oscillating_msd_radiates_the_dispersion_relation_wavelength(out):
     assert (out / "oscillating" / "spectra.png").exists()
 
 
+def test_smoothing_removes_a_proud_particle_not_a_wave():
+    x = np.arange(0, 2, 0.0025)
+    wave = 0.01 * np.sin(2 * np.pi * x / 0.5)
+    spiky = wave.copy()
+    spiky[400] += 0.004  # one surface particle standing 0.4 l0 proud
+    # Without the spike the wave passes within 1e-3 of its amplitude; with it,
+    # the median steps at most one sample along the slope (3 % of the amplitude
+    # where the wave is steepest), against the spike's 40 %.
+    assert np.max(np.abs(validation.smooth(wave) - wave)) < 1e-5
+    assert np.max(np.abs(validation.smooth(spiky) - wave)) < 4e-4
+
+
 def test_reference_motion_is_the_plugins_own():
     c = mpe.load_case(str(SOURCE / "cases" / "gaussian_small.toml"))
     motion = validation.reference_motion(c.bodies[0])
