@@ -67,6 +67,8 @@ def _studies(args) -> int:
     from . import studies
 
     level = "coarse" if args.coarse else "full"
+    if args.lee:
+        studies.LEE_FR = args.lee
     out = Path(args.out) if args.out else Path("out") / f"studies_{level}"
     source = Path(args.source).resolve()
     done = studies.run_studies(source, out, only=args.only, level=level, threads=args.threads,
@@ -109,6 +111,8 @@ def main(argv=None) -> int:
     s.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
     s.add_argument("--out", help="directory for the runs (default out/studies_<level>)")
     s.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
+    s.add_argument("--lee", nargs="+", choices=["101", "082", "089"],
+                   help="Froude numbers of the Lee study (default: all three)")
     s.add_argument("--reuse", action="store_true",
                    help="keep the metrics of runs already in --out for the same case and l0")
     s.set_defaults(func=_studies)
