@@ -135,7 +135,7 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     x = np.asarray(x, float)
     start = _time.perf_counter()
     sim = _core.Simulation(case)
-    build = _time.perf_counter() - start
+    setup = _time.perf_counter() - start  # scene, pre-compression and settling
     level0 = sim.surface_levels(x)
     # Where nothing reads at t = 0 (over a body's crest), the median level.
     level0 = np.where(np.isnan(level0), np.nanmedian(level0), level0)
@@ -165,7 +165,7 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     out.gauges = sim.gauges
     n = sim.counts
     out.run = {"particles": n, "steps": sim.steps, "dt": sim.dt, "t_end": sim.time,
-               "build_seconds": build, "wall_seconds": wall,
+               "setup_seconds": setup, "wall_seconds": wall,
                "us_per_particle_step_wall": wall * 1e6 / max(n["total"] * sim.steps, 1)}
     return out
 
