@@ -137,8 +137,13 @@ def study_sensitivity(source, out, level, threads=None, progress=None, reuse=Fal
     results, rows = {}, []
     for i, (label, over) in enumerate(variants):
         case = _case(source, "gaussian_small", [f"scene.l0={0.2 / n!r}"] + extra + over)
-        m = _validate(case, out / f"sensitivity_{i}", reuse, T=T, threads=threads, progress=progress,
-                     label=f"{label} (h/{n})")
+        try:
+            m = _validate(case, out / f"sensitivity_{i}", reuse, T=T, threads=threads, progress=progress,
+                          label=f"{label} (h/{n})")
+        except _core.CaseError as e:  # a variant the scene cannot hold is a finding too
+            results[label] = {"refused": str(e)}
+            rows.append([label, "refused: " + str(e).split(": ", 1)[-1]] + [""] * (len(T) + 1))
+            continue
         results[label] = m
         rows.append([label, f"{m['max_error_over_A']:.3f}",
                      *[f"{r['crest_diff']:+.4f} / {r['trough_diff']:+.4f}" for r in m["profiles"]],
