@@ -81,9 +81,29 @@ def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=
             for (n, m), e in zip(runs, rms)]
     table = markdown_table(["l0", "A / l0", "particles", "wall s", "max err / A", "rms err / A (worst T)"]
                            + [f"max err / A at T = {t}" for t in T], rows)
+    _plot_convergence(l0, full, rms, summary["order"], out / "small_convergence.png")
     table += (f"\nObserved order of the error against l0 (least squares over the resolutions): "
               f"{summary['order']:.2f} for the max, {summary['order_rms']:.2f} for the rms.\n")
     return summary, table
+
+
+def _plot_convergence(l0, err_max, err_rms, order, path):
+    from .validation import _figure
+
+    fig = _figure(640, 440)
+    ax = fig.subplots(1, 1)
+    h = 0.2
+    x = np.array(l0) / h
+    ax.loglog(x, err_max, "o-", color="k", label="max |η − η_lin| / A")
+    ax.loglog(x, err_rms, "s--", color="tab:blue", label="rms / A (worst T)")
+    ax.loglog(x, err_max[0] * (x / x[0]), ":", color="0.5", label="first order")
+    ax.axhline(0.02, color="tab:red", lw=0.8, label="target 0.02 at h/40")
+    ax.set_xlabel("l0 / h")
+    ax.set_ylabel("error / A")
+    ax.set_title(f"Small-amplitude Gaussian: observed order {order:.2f}", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.savefig(path)
 
 
 def study_paper_gaussian(source, out, level, threads=None, progress=None, reuse=False):
@@ -182,7 +202,8 @@ def copy_figures(run_dir: Path, docs: Path, prefix: str):
     """The PNGs of a run directory into docs/validation/, prefixed."""
     (docs / "validation").mkdir(parents=True, exist_ok=True)
     names = []
-    for png in sorted(Path(run_dir).glob("*.png")):
+    run_dir = Path(run_dir)
+    for png in [run_dir] if run_dir.suffix == ".png" else sorted(run_dir.glob("*.png")):
         target = docs / "validation" / f"{prefix}_{png.name}"
         shutil.copyfile(png, target)
         names.append(target.name)
@@ -209,8 +230,10 @@ def write_docs(out: Path, docs: Path):
     if findings.exists():
         lines += [findings.read_text().strip(), ""]
     run_dirs = {
-        "small_gaussian": lambda r: [(f"small_{k.replace('/', '')}", out / f"small_{k.replace('/', '')}")
-                                     for k in r["runs"]],
+        # the convergence plot, then the finest two resolutions' profiles
+        "small_gaussian": lambda r: [("small", out / "small_convergence.png")]
+                                    + [(f"small_{k.replace('/', '')}", out / f"small_{k.replace('/', '')}"
+                                        / "profiles.png") for k in list(r["runs"])[-2:]],
         "paper_gaussian": lambda r: [("paper_gaussian", out / "paper_gaussian")],
         "lee": lambda r: [(f"lee_fr{fr}", out / f"lee_fr{fr}") for fr in r],
         "oscillating": lambda r: [("oscillating", out / "oscillating")],
