@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import math
 import time as _time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -200,12 +201,9 @@ def smooth(eta, width=5):
     half = width // 2
     pad = np.pad(eta, half, mode="edge")
     windows = np.lib.stride_tricks.sliding_window_view(pad, width)
-    with np.errstate(all="ignore"):
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            return np.nanmedian(windows, axis=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN windows stay NaN
+        return np.nanmedian(windows, axis=1)
 
 
 # --------------------------------------------------------------------------
@@ -285,7 +283,7 @@ def compare_gauges(case, m: Measured, *, samples=160):
     return rows, t, lin
 
 
-def track_leading_crest(case, m: Measured, *, ahead=None):
+def track_leading_crest(case, m: Measured):
     """The leading crest ahead of the body in each profile: its position (m)
     and amplitude a (m); the speed by a least-squares line over the second
     half of the record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a."""
