@@ -285,8 +285,9 @@ def compare_gauges(case, m: Measured, *, samples=160):
 
 def track_leading_crest(case, m: Measured):
     """The leading crest ahead of the body in each profile: its position (m)
-    and amplitude a (m); the speed by a least-squares line over the second
-    half of the record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a."""
+    and amplitude a (m), followed until it leaves the region 5 h clear of
+    the end wall; the speed by a least-squares line over the second half of
+    that record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a."""
     b = _body(case)
     motion = reference_motion(b)
     half = reference_shape(b).half_width
@@ -294,7 +295,7 @@ def track_leading_crest(case, m: Measured):
     for t, eta in zip(m.times, m.profiles):
         X = float(np.asarray(motion.displacement(np.array([t])))[0])
         lo = b["x_center"] + X + half  # ahead of the body's front
-        hi = case_x_range(case)[1] - 2 * case.depth
+        hi = case_x_range(case)[1] - 5 * case.depth  # clear of the end wall's reflection
         eta = smooth(eta)
         sel = (m.x > lo) & (m.x < hi) & np.isfinite(eta)
         if sel.sum() < 3:
@@ -304,6 +305,11 @@ def track_leading_crest(case, m: Measured):
         amps.append(float(eta[sel][i]))
         ts.append(t)
     ts, xs, amps = np.array(ts), np.array(xs), np.array(amps)
+    # The same crest until the maximum jumps back to the next one (the first
+    # has left the window): track up to there.
+    back = np.nonzero(np.diff(xs) < -2 * case.l0)[0]
+    if back.size:
+        ts, xs, amps = ts[:back[0] + 1], xs[:back[0] + 1], amps[:back[0] + 1]
     if len(ts) < 4:
         raise ValueError("too few profiles ahead of the body to track a crest")
     late = ts >= ts[len(ts) // 2]
