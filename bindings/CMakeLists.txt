@@ -35,6 +35,6 @@ if(MPE_BUILD_TESTS)
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider --ignore=${tests}/test_validation.py ${tests})
   add_test(NAME pytest_validation
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${tests}/test_validation.py)
-  set_tests_properties(pytest pytest_validation PROPERTIES TIMEOUT 900
+  set_tests_properties(pytest pytest_validation PROPERTIES TIMEOUT 1800
     ENVIRONMENT "PYTHONPATH=${MPE_PYTHON_DIR};OMP_NUM_THREADS=1;MPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()

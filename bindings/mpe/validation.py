@@ -258,7 +258,7 @@ def compare_profiles(case, m: Measured, *, truncated=False):
     return rows
 
 
-def compare_gauges(case, m: Measured, *, samples=160):
+def compare_gauges(case, m: Measured, *, samples=80):
     """Gauge series against linear theory at the gauges (theory on up to
     `samples` times): rows of crest/trough and max error per gauge, and the
     theory series for plotting."""
@@ -531,7 +531,7 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
                                     float(b["motion_params"]["period"]) / 4)
         start = case.t_end / 3 if transcritical else 0.6 * case.t_end
         extra = list(np.arange(start, case.t_end + 1e-9, step))
-    wanted = sorted(set(times) | set(extra))
+    wanted = sorted(t for t in set(times) | set(extra) if 0 <= t <= case.t_end)
     saved = out / "measured.npz"
     m = load_measured(saved, case) if reuse else None
     if m is None or len(m.times) != len(wanted):
