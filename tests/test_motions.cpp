@@ -107,6 +107,10 @@ TEST_CASE("tabulated motion interpolates a recorded history", "[motion]") {
   CHECK(m->displacement(5.0) == Approx(0.05));
   CHECK(m->velocity(5.0) == 0.0);
   CHECK(m->peak_speed() == Approx(0.05 * std::numbers::pi / 2).epsilon(0.01));
+  const auto knots = m->breaks();  // every row after the first, from the first row's time
+  REQUIRE(knots.size() == 200);
+  CHECK(knots.front() == Approx(0.01));
+  CHECK(knots.back() == Approx(2.0));
   {
     std::ofstream f(dir / "bad.csv");
     f << "0 0\n1 1\n0.5 2\n";
@@ -115,6 +119,33 @@ TEST_CASE("tabulated motion interpolates a recorded history", "[motion]") {
                       Catch::Contains("times must increase"));
   REQUIRE_THROWS_WITH(motion("tabulated", Params("m").set("file", std::string("none.csv")), c),
                       Catch::Contains("cannot read"));
+}
+
+TEST_CASE("breaks: where u jumps or kinks, and nowhere else", "[motion]") {
+  // Across each break u or a jumps; between breaks the central differences hold.
+  const double U = 1.0, a = 4.0, e = 1e-7;
+  auto jumps = [&](const SeabedMotion& m, double t) {
+    return std::abs(m.velocity(t + e) - m.velocity(t - e)) > 1e-3 ||
+           std::abs(m.acceleration(t + e) - m.acceleration(t - e)) > 1e-3;
+  };
+  auto ramp = motion("translating", Params("m").set("speed", U).set("acceleration", a));
+  CHECK(ramp->breaks() == std::vector<double>{U / a});
+  auto stop = motion("translating", Params("m").set("speed", U).set("acceleration", a).set("distance", 2.0));
+  const auto b = stop->breaks();
+  REQUIRE(b.size() == 3);
+  CHECK(b[0] == Approx(U / a));
+  CHECK(b[1] == Approx(2.0 / U));
+  CHECK(b[2] == Approx(2.0 / U + U / a));
+  for (double t : b) CHECK(jumps(*stop, t));
+  for (double t : {0.5 * b[0], 0.5 * (b[0] + b[1]), 0.5 * (b[1] + b[2])}) {
+    CHECK_FALSE(jumps(*stop, t));
+    check_derivatives(*stop, t);
+  }
+  auto inst = motion("instantaneous", Params("m").set("speed", -0.5).set("distance", 1.0));
+  CHECK(inst->breaks() == std::vector<double>{2.0});
+  CHECK(jumps(*inst, 2.0));
+  CHECK(motion("instantaneous", Params("m").set("speed", 0.5))->breaks().empty());
+  CHECK(motion("oscillating", Params("m").set("amplitude", 0.05).set("period", 1.0))->breaks().empty());
 }
 
 TEST_CASE("bed shapes: heights and body-fitted layers", "[shape]") {

@@ -23,6 +23,10 @@ class Instantaneous final : public SeabedMotion {
   }
   double acceleration(double) const override { return 0.0; }  // Dirac impulses at start and stop
   double peak_speed() const override { return std::abs(U_); }
+  std::vector<double> breaks() const override {
+    if (!std::isfinite(distance_) || U_ == 0) return {};
+    return {distance_ / std::abs(U_)};  // the stop
+  }
 
  private:
   double U_, distance_;

@@ -54,6 +54,11 @@ class Tabulated final : public SeabedMotion {
   double velocity(double t) const override { return eval(t, 1); }
   double acceleration(double t) const override { return eval(t, 2); }
   double peak_speed() const override { return peak_; }
+  std::vector<double> breaks() const override {  // knots: a (so u's slope) jumps there
+    std::vector<double> b;
+    for (std::size_t i = 1; i < t_.size(); ++i) b.push_back(t_[i] - t_.front());
+    return b;
+  }
 
  private:
   // Derivative `order` of the Hermite interpolant at time t (relative to the first row).

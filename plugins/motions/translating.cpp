@@ -46,6 +46,10 @@ class Translating final : public SeabedMotion {
     return -sign_ * a_;
   }
   double peak_speed() const override { return peak_; }
+  std::vector<double> breaks() const override {
+    if (!std::isfinite(t2_)) return {t1_};
+    return {t1_, t2_, t3_};
+  }
 
  private:
   double sign_, a_, peak_, t1_, t2_, t3_;

@@ -1,4 +1,6 @@
 #pragma once
+#include <vector>
+
 // Horizontal motion of a seabed deformation body: X(t), u(t) = X'(t), a(t) = X''(t).
 // The body starts at rest at X = 0; t <= 0 means before the motion starts.
 namespace mpe {
@@ -12,6 +14,9 @@ class SeabedMotion {
   virtual double acceleration(double t) const = 0;  // m/s^2 (0 where it is a Dirac impulse)
   // Peak |u| over the motion (m/s); sets the characteristic speed (method.md §3).
   virtual double peak_speed() const = 0;
+  // Times t > 0 (s) where u(t) jumps or has a kink; the motion is smooth between
+  // them. Quadratures over the motion (the linear theory) put panel edges here.
+  virtual std::vector<double> breaks() const { return {}; }
 };
 
 }  // namespace mpe
