@@ -38,6 +38,7 @@ class PySeabedMotion : public SeabedMotion {
     PYBIND11_OVERRIDE_PURE(double, SeabedMotion, acceleration, t);
   }
   double peak_speed() const override { PYBIND11_OVERRIDE_PURE(double, SeabedMotion, peak_speed, ); }
+  std::vector<double> breaks() const override { PYBIND11_OVERRIDE(std::vector<double>, SeabedMotion, breaks, ); }
 };
 
 // Plug-in parameters from a Python dict: bool, number, str, list of numbers.
@@ -144,16 +145,19 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<SeabedMotion, PySeabedMotion, std::shared_ptr<SeabedMotion>>(
       m, "SeabedMotion", "Horizontal bed motion: subclass and define displacement, velocity, "
-                         "acceleration (of t, s) and peak_speed() (m/s); X(t <= 0) = 0.")
+                         "acceleration (of t, s) and peak_speed() (m/s); X(t <= 0) = 0. "
+                         "breaks() (optional) lists the times where u jumps or has a kink.")
       .def(py::init<>())
       .def("displacement", &SeabedMotion::displacement, "t"_a)
       .def("velocity", &SeabedMotion::velocity, "t"_a)
       .def("acceleration", &SeabedMotion::acceleration, "t"_a)
-      .def("peak_speed", &SeabedMotion::peak_speed);
+      .def("peak_speed", &SeabedMotion::peak_speed)
+      .def("breaks", &SeabedMotion::breaks);
 
   py::class_<Case>(m, "Case", "A scene with its physics, numerics, time and output (SI units).")
       .def(py::init<>())
       .def_readwrite("name", &Case::name)
+      .def_readwrite("base_dir", &Case::base_dir, "directory relative data files are read from")
       .def_readwrite("rho", &Case::rho)
       .def_readwrite("nu", &Case::nu)
       .def_readwrite("g", &Case::g)
@@ -335,9 +339,14 @@ PYBIND11_MODULE(_core, m) {
     if (n < 1) throw CaseError("threads must be >= 1, got " + std::to_string(n));
     omp_set_num_threads(n);
   }, "n"_a, "OpenMP threads for Simulation stepping (mpe.run takes its own threads=).");
-  m.def("make_motion", [](const std::string& type, const py::dict& params) -> std::shared_ptr<SeabedMotion> {
-    return Registry<SeabedMotion>::instance().create(type, to_params(params, "motion"), PluginContext{});
-  }, "type"_a, "params"_a = py::dict(), "A built-in seabed motion by registry name, to evaluate X(t), u(t).");
+  m.def("make_motion", [](const std::string& type, const py::dict& params, const std::string& base_dir) {
+    PluginContext context;
+    context.base_dir = base_dir;
+    return std::shared_ptr<SeabedMotion>(
+        Registry<SeabedMotion>::instance().create(type, to_params(params, "motion"), context));
+  }, "type"_a, "params"_a = py::dict(), "base_dir"_a = ".",
+        "A built-in seabed motion by registry name, to evaluate X(t), u(t); relative data files "
+        "(a tabulated history) are read from base_dir.");
 
   m.def("registries", [] {
     return py::dict("kernel"_a = entries<Kernel>(), "neighbour_search"_a = entries<NeighbourSearch>(),

@@ -36,17 +36,27 @@ def _as_run(run) -> Run:
     return run if isinstance(run, Run) else open_run(run)
 
 
-def gauges(source, path=None, *, depth=None, g=None, names=None, size=(1000, None), title=None):
+def _figure(width_px, height_px):
+    """A matplotlib Figure of exactly width_px x height_px, off-screen."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width_px / 100, height_px / 100), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def gauges(source, path=None, *, depth=None, g=None, names=None, size=(1000, None), title=None,
+           reference=None, reference_label="reference"):
     """Gauge series as eta/h against T = t sqrt(g/h), one panel per gauge.
 
     source: a run directory (or mpe.io.Run), or a GaugeSeries with `depth`
     (m) given (g defaults to 9.81 m/s^2). `names` picks gauges; `size` is the
     PNG's (width, height) in pixels, the height by default from the number of
-    panels. Writes `path` if given; returns the matplotlib Figure.
+    panels. reference: (t, eta) with eta (m) of shape (len(t), len(names)),
+    drawn over each panel as `reference_label` (a theory, an experiment).
+    Writes `path` if given; returns the matplotlib Figure.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     if isinstance(source, GaugeSeries):
         if depth is None:
             raise ValueError("gauges(series, ...) needs depth= (the still-water depth h, m)")
@@ -59,23 +69,26 @@ def gauges(source, path=None, *, depth=None, g=None, names=None, size=(1000, Non
     if not names:
         raise ValueError("no gauges to plot")
     width, height = size
-    height = height or 120 + 170 * len(names)
-    dpi = 100
-    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi, layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = _figure(width, height or 120 + 170 * len(names))
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
-    T = series.t * math.sqrt(grav / h)
-    for ax, name in zip(axes, names):
-        ax.plot(T, series[name] / h, lw=1.2, color="tab:blue")
+    scale = math.sqrt(grav / h)
+    for j, (ax, name) in enumerate(zip(axes, names)):
+        ax.plot(series.t * scale, series[name] / h, lw=1.2, color="tab:blue", label="MPE")
+        if reference is not None:
+            t_ref, eta_ref = reference
+            ax.plot(np.asarray(t_ref) * scale, np.asarray(eta_ref)[:, j] / h, lw=1.2, color="tab:red",
+                    label=reference_label)
         ax.axhline(0.0, color="0.6", lw=0.6)
         ax.set_ylabel(r"$\eta/h$")
         ax.text(0.01, 0.92, name, transform=ax.transAxes, va="top", fontsize=9)
         ax.grid(alpha=0.3)
+    if reference is not None:
+        axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel(r"$T = t\sqrt{g/h}$")
     if label:
         fig.suptitle(label, fontsize=11)
     if path is not None:
-        fig.savefig(path, dpi=dpi)
+        fig.savefig(path)
     return fig
 
 

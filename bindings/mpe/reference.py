@@ -177,14 +177,18 @@ def shape_fourier(shape, k, half_width=None, n=None):
 class Motion:
     """A motion law: ``displacement(t)`` = X(t) (m), ``velocity(t)`` = u(t)
     (m/s), both 0 for ``t <= 0``; ``breaks`` lists the times where the motion is
-    not smooth; ``timescale`` is a time over which it changes appreciably."""
+    not smooth; ``timescale`` is a time over which it changes appreciably;
+    ``constant_speed`` = U marks u = U H(t) for all t, whose time integral
+    :func:`linear_moving_bed` then takes in closed form."""
 
-    def __init__(self, displacement, velocity, breaks=(), timescale=None, name="motion"):
+    def __init__(self, displacement, velocity, breaks=(), timescale=None, name="motion",
+                 constant_speed=None):
         self.displacement = displacement
         self.velocity = velocity
         self.breaks = tuple(breaks)
         self.timescale = timescale
         self.name = name
+        self.constant_speed = constant_speed
 
     def __repr__(self):
         return f"<Motion {self.name}>"
@@ -195,7 +199,7 @@ def instantaneous(speed):
     U = float(speed)
     return Motion(lambda t: np.where(np.asarray(t) > 0, U * np.asarray(t, dtype=float), 0.0),
                   lambda t: np.where(np.asarray(t) > 0, U, 0.0),
-                  name=f"instantaneous(U={U:g})")
+                  name=f"instantaneous(U={U:g})", constant_speed=U)
 
 
 def oscillating(amplitude, period, phase=0.0):
@@ -319,14 +323,18 @@ def linear_moving_bed(x, t, *, shape, h, x_c, displacement=None, velocity=None, 
         callable f(s) with ``half_width`` given; F(k) by quadrature then.
     displacement, velocity: callables X(tau), u(tau) (X(0) = 0, u = dX/dtau),
         or ``motion`` = a :class:`Motion` (``instantaneous``, ``oscillating``).
-    The tau integral uses 8-point Gauss-Legendre panels (nodes avoid the
+    The tau integral is exact for a motion with ``constant_speed``
+    (``instantaneous``); otherwise it uses 8-point Gauss-Legendre panels (nodes avoid the
     impulsive start at tau = 0); the default panel count keeps the largest
     phase rate ``omega(k_max) + k_max max|u|`` below 2 rad per panel and puts
     at least 8 panels per ``timescale`` of the motion; ``breaks`` are times
     where the motion is not smooth (panel edges are put there).
     """
     x = np.asarray(x, dtype=float)
+    speed = None
     if motion is not None:
+        if displacement is None and velocity is None:
+            speed = getattr(motion, "constant_speed", None)
         displacement = displacement or motion.displacement
         velocity = velocity or motion.velocity
         breaks = motion.breaks if breaks is None else breaks
@@ -359,6 +367,32 @@ def linear_moving_bed(x, t, *, shape, h, x_c, displacement=None, velocity=None, 
         reach = max(c0 * t, travel) + hw + 10 * h
         n_k = _n_k(k_max, np.max(np.abs(X), initial=0.0) + reach)
     k, wk = _trapezoid_k(k_max, n_k)
+    om = _omega(k, h, g)
+    if speed is not None:
+        I = _constant_speed_integral(k, om, speed, t)
+    else:
+        I = _tau_quadrature(k, om, t, displacement, velocity, k_max, umax, h, g,
+                            n_panels, timescale, breaks)
+    coef = wk * (-1j) * k * F(k) * _sech(k * h) * I / math.pi
+    out = np.empty(X.shape)
+    flat, res = X.ravel(), out.ravel()
+    step = max(1, _CHUNK // n_k)
+    for i in range(0, flat.size, step):
+        res[i:i + step] = (np.exp(1j * flat[i:i + step, None] * k) @ coef).real
+    return out
+
+
+def _constant_speed_integral(k, om, U, t):
+    """I(k) = int_0^t U e^{-i k U tau} cos(omega (t - tau)) dtau in closed form
+    (the sinc form of method.md section 10): cos = (e^{i w (t-tau)} + e^{-i w (t-tau)}) / 2
+    and int_0^t e^{-i a tau} dtau = t e^{-i a t / 2} sinc(a t / 2)."""
+    def int_exp(a):
+        return t * np.exp(-0.5j * a * t) * np.sinc(a * t / (2 * math.pi))
+    return 0.5 * U * (np.exp(1j * om * t) * int_exp(k * U + om) + np.exp(-1j * om * t) * int_exp(k * U - om))
+
+
+def _tau_quadrature(k, om, t, displacement, velocity, k_max, umax, h, g, n_panels, timescale, breaks):
+    """I(k) = int_0^t u e^{-i k X} cos(omega (t - tau)) dtau by Gauss panels."""
     if n_panels is None:
         rate = float(_omega(k_max, h, g)) + k_max * umax
         n_panels = int(max(16, math.ceil(rate * t / 2.0)))
@@ -367,20 +401,12 @@ def linear_moving_bed(x, t, *, shape, h, x_c, displacement=None, velocity=None, 
     tau, wt = _gauss_panels(t, n_panels, breaks)
     Xt = np.asarray(displacement(tau), dtype=float) * np.ones_like(tau)
     ut = np.asarray(velocity(tau), dtype=float) * np.ones_like(tau) * wt
-    om = _omega(k, h, g)
-    # I(k) = int u e^{-i k X} cos(omega (t - tau)) dtau, chunked over k
     I = np.empty(k.size, dtype=complex)
     step = max(1, _CHUNK // tau.size)
-    for i in range(0, k.size, step):
+    for i in range(0, k.size, step):   # chunked over k
         kk, oo = k[i:i + step, None], om[i:i + step, None]
         I[i:i + step] = (np.exp(-1j * kk * Xt) * np.cos(oo * (t - tau))) @ ut
-    coef = wk * (-1j) * k * F(k) * _sech(k * h) * I / math.pi
-    out = np.empty(X.shape)
-    flat, res = X.ravel(), out.ravel()
-    step = max(1, _CHUNK // n_k)
-    for i in range(0, flat.size, step):
-        res[i:i + step] = (np.exp(1j * flat[i:i + step, None] * k) @ coef).real
-    return out
+    return I
 
 
 def shallow_water_amplitudes(Fr, A):

@@ -88,7 +88,7 @@ def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=
 
 
 def _plot_convergence(l0, err_max, err_rms, order, path):
-    from .validation import _figure
+    from .plot import _figure
 
     fig = _figure(640, 440)
     ax = fig.subplots(1, 1)

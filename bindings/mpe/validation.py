@@ -13,6 +13,7 @@ the bed amplitude A (whole profiles).
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time as _time
@@ -23,7 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from . import plot
 from . import reference as ref
+from .plot import _figure
 from .io import GaugeSeries
 from .progress import ProgressBar
 
@@ -45,10 +48,28 @@ def body_amplitude(case) -> float:
     return float(p.get("amplitude", p.get("height", 0.0)))
 
 
-def reference_shape(body, l0=None):
-    """The shape in mpe.reference; `l0` given: the Gaussian truncated at l0/2
-    as the plug-in builds it (the bed the particles actually see)."""
-    t, p = body["shape"], body["shape_params"]
+def _key(body, kind, **extra):
+    return json.dumps({k: body[k] for k in (kind, kind + "_params")} | extra, sort_keys=True, default=str)
+
+
+def reference_shape(case, truncated=False):
+    """The case's bed shape in mpe.reference; `truncated`: the Gaussian cut
+    at l0/2 as the plug-in builds it (the bed the particles actually see).
+    Built once per shape."""
+    return _shape(_key(_body(case), "shape"), case.l0 if truncated else None)
+
+
+def reference_motion(case):
+    """The case's motion in mpe.reference: the closed forms where they exist,
+    else the core's own plug-in evaluated point by point, with its breaks.
+    Built once per motion."""
+    return _motion(_key(_body(case), "motion", base_dir=case.base_dir))
+
+
+@functools.lru_cache(maxsize=32)
+def _shape(key, l0):
+    d = json.loads(key)
+    t, p = d["shape"], d["shape_params"]
     if t == "gaussian":
         A, beta = float(p["amplitude"]), float(p["beta"])
         if l0 is None:
@@ -67,31 +88,21 @@ def reference_shape(body, l0=None):
     raise ValueError(f"no reference for bed shape '{t}' (known: gaussian, semi_ellipse, block)")
 
 
-def reference_motion(body):
-    """The motion in mpe.reference: the closed forms where they exist, else the
-    core's own plug-in evaluated point by point."""
-    t, p = body["motion"], body["motion_params"]
-    if t == "instantaneous":
+@functools.lru_cache(maxsize=32)
+def _motion(key):
+    d = json.loads(key)
+    t, p = d["motion"], d["motion_params"]
+    if t == "instantaneous" and "distance" not in p:
         return ref.instantaneous(float(p["speed"]))
     if t == "oscillating":
-        return ref.oscillating(float(p["amplitude"]), float(p["period"]), float(p.get("phase", 0.0)))
+        period = float(p["period"]) if "period" in p else 2 * math.pi / float(p["omega"])
+        return ref.oscillating(float(p["amplitude"]), period, float(p.get("phase", 0.0)))
     if t.startswith("python:"):
         raise ValueError("a motion written in Python has no reference here: pass it to "
                          "mpe.reference.linear_moving_bed yourself")
-    m = _core.make_motion(t, p)
-    X = np.vectorize(m.displacement, otypes=[float])
-    u = np.vectorize(m.velocity, otypes=[float])
-    breaks = ()
-    if t == "translating":
-        U, a = abs(float(p["speed"])), float(p["acceleration"])
-        breaks = (U / a,)
-        if "distance" in p:
-            d = float(p["distance"])
-            peak = min(U, math.sqrt(a * d))
-            t1 = peak / a
-            t2 = t1 + (d - peak * peak / a) / peak
-            breaks = (t1, t2, t2 + t1)
-    return ref.Motion(X, u, breaks=breaks, name=t)
+    m = _core.make_motion(t, p, d["base_dir"])
+    return ref.Motion(np.vectorize(m.displacement, otypes=[float]), np.vectorize(m.velocity, otypes=[float]),
+                      breaks=m.breaks(), name=t)
 
 
 def linear_reference(case, x, t, *, truncated=False):
@@ -99,8 +110,8 @@ def linear_reference(case, x, t, *, truncated=False):
     body; `truncated`: the Gaussian cut at l0/2 as the plug-in builds it."""
     b = _body(case)
     return ref.linear_moving_bed(np.asarray(x, float), float(t),
-                                 shape=reference_shape(b, case.l0 if truncated else None),
-                                 h=case.depth, x_c=b["x_center"], motion=reference_motion(b),
+                                 shape=reference_shape(case, truncated),
+                                 h=case.depth, x_c=b["x_center"], motion=reference_motion(case),
                                  g=case.g)
 
 
@@ -222,8 +233,8 @@ def wave_window(case, t):
     2 h clear of the walls: the body's travel plus sqrt(gh) t either side."""
     b = _body(case)
     w0, w1 = case_x_range(case)
-    shape = reference_shape(b)
-    X = float(np.asarray(reference_motion(b).displacement(np.array([t])))[0])
+    shape = reference_shape(case)
+    X = float(np.asarray(reference_motion(case).displacement(np.array([t])))[0])
     reach = math.sqrt(case.g * case.depth) * t + shape.half_width + 5 * case.depth
     lo = b["x_center"] + min(X, 0.0) - reach
     hi = b["x_center"] + max(X, 0.0) + reach
@@ -289,8 +300,8 @@ def track_leading_crest(case, m: Measured):
     the end wall; the speed by a least-squares line over the second half of
     that record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a."""
     b = _body(case)
-    motion = reference_motion(b)
-    half = reference_shape(b).half_width
+    motion = reference_motion(case)
+    half = reference_shape(case).half_width
     xs, amps, ts = [], [], []
     for t, eta in zip(m.times, m.profiles):
         X = float(np.asarray(motion.displacement(np.array([t])))[0])
@@ -373,7 +384,7 @@ def oscillation_analysis(case, m: Measured):
                 peaks[n] = {"frequency": float(f[i]), "amplitude": float(s[i])}
         spectra[name] = {"f": f.tolist(), "amplitude": s.tolist(), "peaks": peaks}
     fits = []
-    half = reference_shape(b).half_width + float(b["motion_params"]["amplitude"])
+    half = reference_shape(case).half_width + float(b["motion_params"]["amplitude"])
     w0, w1 = case_x_range(case)
     lam = 2 * math.pi / k
     for t, eta in zip(m.times, m.profiles):
@@ -400,15 +411,6 @@ def oscillation_analysis(case, m: Measured):
 # --------------------------------------------------------------------------
 # Figures and tables
 # --------------------------------------------------------------------------
-def _figure(width_px, height_px):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width_px / 100, height_px / 100), dpi=100, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def plot_profiles(case, m: Measured, path, *, truncated_too=False, title=None):
     """eta/h against X = (x - x_c)/h at each profile time, MPE against linear theory."""
     h, xc = case.depth, _body(case)["x_center"]
@@ -429,24 +431,6 @@ def plot_profiles(case, m: Measured, path, *, truncated_too=False, title=None):
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel(r"$X = (x - x_c)/h$")
-    fig.suptitle(title or case.name, fontsize=11)
-    fig.savefig(path)
-
-
-def plot_gauges(case, m: Measured, t_lin, lin, path, *, title=None):
-    h = case.depth
-    g = m.gauges
-    fig = _figure(1000, 90 + 190 * len(g.names))
-    axes = fig.subplots(len(g.names), 1, sharex=True, squeeze=False)[:, 0]
-    for j, (ax, name) in enumerate(zip(axes, g.names)):
-        ax.plot(_T(case, g.t), g[name] / h, "-", color="k", lw=1.0, label="MPE")
-        if lin is not None:
-            ax.plot(_T(case, t_lin), lin[:, j] / h, "-", color="tab:red", lw=1.2, label="linear theory")
-        ax.set_ylabel(r"$\eta/h$")
-        ax.text(0.01, 0.92, name, transform=ax.transAxes, va="top")
-        ax.grid(alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel(r"$T = t\sqrt{g/h}$")
     fig.suptitle(title or case.name, fontsize=11)
     fig.savefig(path)
 
@@ -513,8 +497,8 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     take measured.npz of an earlier run of the same case and l0 instead of
     running again (to recompute metrics and figures). Returns the metrics."""
     b = _body(case)  # refuse what cannot be compared before writing anything
-    reference_shape(b)
-    reference_motion(b)
+    reference_shape(case)
+    reference_motion(case)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     motion = b["motion"]
@@ -554,7 +538,8 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     gauge_rows, t_lin, lin = compare_gauges(case, m)
     metrics["gauges"] = gauge_rows
     if gauge_rows:
-        plot_gauges(case, m, t_lin, lin, out / "gauges.png", title=name)
+        plot.gauges(m.gauges, out / "gauges.png", depth=case.depth, g=case.g, title=name,
+                    reference=None if lin is None else (t_lin, lin), reference_label="linear theory")
     if transcritical:
         metrics["leading_crest"] = track_leading_crest(case, m)
         plot_crest_track(case, metrics["leading_crest"], out / "crest_track.png", title=name)

@@ -272,3 +272,18 @@ def test_crest_trough_window():
     assert ref.crest_trough(x, eta, (6.0, 10.0)) == pytest.approx((0.5, 7.0, -0.2, 9.0), abs=1e-9)
     with pytest.raises(ValueError):
         ref.crest_trough(x, eta, (11.0, 12.0))
+
+
+def test_constant_speed_closed_form_matches_tau_quadrature():
+    # instantaneous() takes the tau integral in closed form; the same motion
+    # given as bare callables goes through the Gauss panels. A semi-ellipse
+    # (slow F(k) decay, k_max in the thousands) is the hard case for both.
+    # Measured 4e-16 A; 1e-8 A.
+    shape, h, t = ref.semi_ellipse(0.049, 0.0065), 0.04, 0.9
+    x = np.linspace(0.0, 1.2, 241)
+    mot = ref.instantaneous(0.63)
+    fast = ref.linear_moving_bed(x, t, shape=shape, h=h, x_c=0.3, motion=mot)
+    slow = ref.linear_moving_bed(x, t, shape=shape, h=h, x_c=0.3,
+                                 displacement=mot.displacement, velocity=mot.velocity)
+    assert np.max(np.abs(fast - slow)) <= 1e-8 * 0.0065
+    assert np.max(np.abs(fast)) > 0.2 * 0.0065

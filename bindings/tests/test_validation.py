@@ -84,10 +84,11 @@ def test_smoothing_removes_a_proud_particle_not_a_wave():
 
 def test_reference_motion_is_the_plugins_own():
     c = mpe.load_case(str(SOURCE / "cases" / "gaussian_small.toml"))
-    motion = validation.reference_motion(c.bodies[0])
+    motion = validation.reference_motion(c)
     t = np.array([0.0, 5e-4, 1e-3, 0.5])
     assert np.allclose(motion.displacement(t), [0, 0.5 * 1e3 * 25e-8, 5e-4, 0.4995])
     assert np.allclose(motion.velocity(t), [0, 0.5, 1.0, 1.0])
+    assert motion.breaks == pytest.approx((1e-3,))  # the ramp's end, from the plug-in
 
 
 def test_validate_command_refuses_a_case_it_cannot_compare(tmp_path):
