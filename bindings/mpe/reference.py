@@ -22,7 +22,7 @@ Contents
     oscillating with the conventions of the C++ plug-ins;
   * shallow_water_amplitudes: long-wave limit of the translating-bed response;
   * dispersion_wavenumber, wavelength: linear dispersion relation;
-  * solitary_wave_speed, solitary_wave_profile: KdV solitary wave;
+  * solitary_wave_speed (KdV, Laitone's second order), solitary_wave_profile (KdV);
   * crest_trough: extrema of a profile in a window (validation tables).
 
 Quadrature notes. The k integrand, extended to k < 0 by Hermitian symmetry, is
@@ -459,9 +459,18 @@ def wavelength(period, h, g=G):
 # --------------------------------------------------------------------------
 # KdV solitary wave
 # --------------------------------------------------------------------------
-def solitary_wave_speed(a, h, g=G):
-    """KdV solitary wave speed ``sqrt(g h) (1 + a / (2 h))`` for amplitude a."""
-    return math.sqrt(g * h) * (1 + a / (2 * h))
+def solitary_wave_speed(a, h, g=G, order=1):
+    """Solitary wave speed for amplitude a, with e = a / h: order 1 is KdV's
+    ``sqrt(g h) (1 + e / 2)``; order 2 is Laitone's (1960) second
+    approximation ``sqrt(g h) (1 + e / 2 - 3 e^2 / 20)`` (c^2 / gh = 1 + e -
+    e^2 / 20 to that order), which KdV overestimates by about 0.15 e^2 of
+    sqrt(g h): 2 % at a/h = 0.4."""
+    e = a / h
+    if order == 1:
+        return math.sqrt(g * h) * (1 + e / 2)
+    if order == 2:
+        return math.sqrt(g * h) * (1 + e / 2 - 3 * e * e / 20)
+    raise ValueError(f"order = {order}: 1 (KdV) or 2 (Laitone)")
 
 
 def solitary_wave_profile(x, t, *, a, h, x0, g=G):

@@ -38,6 +38,7 @@ SENSITIVITY = [
     ("r_e = 4.0 l0", ["scene.re_over_l0=4.0"]),
     ("no settling before t = 0", ["scene.settle_time=0"]),
     ("rigid body instead of a deforming bed", ['body.0.mode="rigid"']),
+    ("settling 2 s instead of 1 s", ["scene.settle_time=2.0"]),
 ]
 MICHELE_T = [1.05, 4.2, 6.3]
 
@@ -124,10 +125,12 @@ def study_lee(source, out, level, threads=None, progress=None, reuse=False):
         results[fr] = m
         c = m["leading_crest"]
         rows.append([f"{c['Fr']:.2f}", f"{c['a_over_h']:.3f}", f"{c['speed']:.4f}",
-                     f"{c['kdv_speed']:.4f}", f"{100 * c['speed_error']:+.2f} %", f"{c['body_speed']:.4f}"]
+                     f"{c['kdv_speed']:.4f}", f"{100 * c['speed_error']:+.2f} %",
+                     f"{c['laitone_speed']:.4f}", f"{100 * c['speed_error_laitone']:+.2f} %", f"{c['body_speed']:.4f}"]
                     + [f"{g['gauge']}: {g['crest_mpe']:.3f} / {g['trough_mpe']:.3f}" for g in m["gauges"]])
     table = markdown_table(["Fr", "leading crest a/h", "crest speed (m/s)", "KdV speed (m/s)",
-                            "speed error", "bump speed (m/s)", "gauges: crest / trough (η/h)"], rows)
+                            "speed error", "Laitone speed (m/s)", "error against Laitone",
+                            "bump speed (m/s)", "gauges: crest / trough (η/h)"], rows)
     return results, table
 
 

@@ -298,7 +298,8 @@ def track_leading_crest(case, m: Measured):
     """The leading crest ahead of the body in each profile: its position (m)
     and amplitude a (m), followed until it leaves the region 5 h clear of
     the end wall; the speed by a least-squares line over the second half of
-    that record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a."""
+    that record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a (and
+    Laitone's second-order speed, which holds better at a/h ~ 0.4)."""
     b = _body(case)
     motion = reference_motion(case)
     half = reference_shape(case).half_width
@@ -327,10 +328,12 @@ def track_leading_crest(case, m: Measured):
     speed = float(np.polyfit(ts[late], xs[late], 1)[0])
     a = float(np.mean(amps[late]))
     kdv = ref.solitary_wave_speed(a, case.depth, case.g)
+    laitone = ref.solitary_wave_speed(a, case.depth, case.g, order=2)
     U = abs(float(np.asarray(motion.velocity(np.array([ts[-1]])))[0]))
     return {"t": ts.tolist(), "x": xs.tolist(), "a": amps.tolist(), "speed": speed,
             "a_mean": a, "a_over_h": a / case.depth, "kdv_speed": kdv,
-            "speed_error": (speed - kdv) / kdv, "body_speed": U,
+            "speed_error": (speed - kdv) / kdv, "laitone_speed": laitone,
+            "speed_error_laitone": (speed - laitone) / laitone, "body_speed": U,
             "Fr": U / math.sqrt(case.g * case.depth)}
 
 

@@ -247,6 +247,12 @@ def test_solitary_wave_speed_and_profile():
     a, h, x0, t = 0.008, 0.04, 1.0, 0.7
     c = ref.solitary_wave_speed(a, h)
     assert c == pytest.approx(math.sqrt(G * h) * 1.1, rel=1e-14)   # a/h = 0.2
+    # Laitone's c^2/gh = 1 + e - e^2/20, expanded to second order in e
+    c2 = ref.solitary_wave_speed(a, h, order=2)
+    assert c2 == pytest.approx(math.sqrt(G * h * (1 + 0.2 - 0.2 ** 2 / 20)), rel=2e-3)
+    assert c2 < c
+    with pytest.raises(ValueError, match="order = 3"):
+        ref.solitary_wave_speed(a, h, order=3)
     kappa = math.sqrt(3 * a / (4 * h ** 3))
     x = np.linspace(x0 + c * t - 1.0, x0 + c * t + 1.0, 200001)   # dx = 1e-5 m
     eta = ref.solitary_wave_profile(x, t, a=a, h=h, x0=x0)
