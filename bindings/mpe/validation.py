@@ -294,10 +294,22 @@ def compare_gauges(case, m: Measured, *, samples=80):
     return rows, t, lin
 
 
+def _foremost_crest(x, eta, h):
+    """Index of the crest farthest ahead: the last local maximum (over +-h)
+    that reaches half the highest one. Behind it a train of solitons or an
+    undular bore forms, whose crests may grow taller than the leading one."""
+    w = max(1, int(round(h / (x[1] - x[0])))) if x.size > 1 else 1
+    top = np.nanmax(eta)
+    # not within w of the window's ends, where a rising flank looks like a crest
+    for i in range(eta.size - 1 - w, w - 1, -1):
+        if eta[i] >= 0.5 * top and eta[i] >= np.nanmax(eta[i - w:i + w + 1]):
+            return i
+    return int(np.nanargmax(eta))
+
+
 def track_leading_crest(case, m: Measured):
     """The leading crest ahead of the body in each profile: its position (m)
-    and amplitude a (m), followed until it leaves the region 5 h clear of
-    the end wall; the speed by a least-squares line over the second half of
+    and amplitude a (m), followed until it comes within 10 h of the end wall; the speed by a least-squares line over the second half of
     that record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a (and
     Laitone's second-order speed, which holds better at a/h ~ 0.4)."""
     b = _body(case)
@@ -307,17 +319,20 @@ def track_leading_crest(case, m: Measured):
     for t, eta in zip(m.times, m.profiles):
         X = float(np.asarray(motion.displacement(np.array([t])))[0])
         lo = b["x_center"] + X + half  # ahead of the body's front
-        hi = case_x_range(case)[1] - 5 * case.depth  # clear of the end wall's reflection
+        # Clear of the end wall: a solitary wave's front reaches 3/kappa ahead
+        # of its crest (5 h at a/h = 0.4, 10 h at a/h = 0.1), and its
+        # reflection would slow the crest down.
+        hi = case_x_range(case)[1] - 10 * case.depth
         eta = smooth(eta)
         sel = (m.x > lo) & (m.x < hi) & np.isfinite(eta)
         if sel.sum() < 3:
             continue
-        i = int(np.argmax(eta[sel]))
+        i = _foremost_crest(m.x[sel], eta[sel], case.depth)
         xs.append(float(m.x[sel][i]))
         amps.append(float(eta[sel][i]))
         ts.append(t)
     ts, xs, amps = np.array(ts), np.array(xs), np.array(amps)
-    # The same crest until the maximum jumps back to the next one (the first
+    # The same crest until the track jumps back to the next one (the first
     # has left the window): track up to there.
     back = np.nonzero(np.diff(xs) < -2 * case.l0)[0]
     if back.size:
