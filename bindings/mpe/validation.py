@@ -309,8 +309,9 @@ def _foremost_crest(x, eta, h):
 
 def track_leading_crest(case, m: Measured):
     """The leading crest ahead of the body in each profile: its position (m)
-    and amplitude a (m), followed until it comes within 10 h of the end wall; the speed by a least-squares line over the second half of
-    that record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a (and
+    and amplitude a (m), followed until it comes within 10 h of the end
+    wall; the speed by a least-squares line over the second half of that
+    record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a (and
     Laitone's second-order speed, which holds better at a/h ~ 0.4)."""
     b = _body(case)
     motion = reference_motion(case)

@@ -46,8 +46,9 @@ def test_lee_leading_crest_travels_at_the_kdv_speed(out):
     c = results["101"]["leading_crest"]
     # At Fr = 1.01 an elevation forms on the bump's front and leads it. Its
     # speed against KdV's sqrt(gh)(1 + a/2h) for the measured a: within 4 %
-    # (the full study's target is 2 %; at h/10 and t < 2.6 s the crest is
-    # still growing, which lags its speed behind the one of its amplitude).
+    # (measured -2.9 %, and -0.8 % against Laitone's second-order speed; the
+    # full study's target is 2 %; at h/10 and t < 2.6 s the crest is still
+    # growing, which lags its speed behind the one of its amplitude).
     assert c["a_over_h"] > 0.1
     assert abs(c["speed_error"]) < 0.04, c
     assert c["speed"] > c["body_speed"]  # it outruns the bump
