@@ -269,13 +269,16 @@ def compare_profiles(case, m: Measured, *, truncated=False):
     return rows
 
 
-def compare_gauges(case, m: Measured, *, samples=80):
+def compare_gauges(case, m: Measured, *, samples=None):
     """Gauge series against linear theory at the gauges (theory on up to
-    `samples` times): rows of crest/trough and max error per gauge, and the
-    theory series for plotting."""
+    `samples` times: 400 where its time integral is closed-form, else 80):
+    rows of crest/trough and max error per gauge, and the theory series for
+    plotting."""
     g = m.gauges
     if not g.names:
         return [], None, None
+    if samples is None:
+        samples = 400 if getattr(reference_motion(case), "constant_speed", None) is not None else 80
     A, h = body_amplitude(case), case.depth
     xs = np.array([x for _, x in case.gauges])
     idx = np.unique(np.linspace(0, len(g.t) - 1, min(samples, len(g.t))).round().astype(int))
