@@ -324,8 +324,8 @@ def linear_moving_bed(x, t, *, shape, h, x_c, displacement=None, velocity=None, 
     displacement, velocity: callables X(tau), u(tau) (X(0) = 0, u = dX/dtau),
         or ``motion`` = a :class:`Motion` (``instantaneous``, ``oscillating``).
     The tau integral is exact for a motion with ``constant_speed``
-    (``instantaneous``); otherwise it uses 8-point Gauss-Legendre panels (nodes avoid the
-    impulsive start at tau = 0); the default panel count keeps the largest
+    (``instantaneous``); otherwise it uses 8-point Gauss-Legendre panels
+    (nodes avoid the impulsive start at tau = 0); the default panel count keeps the largest
     phase rate ``omega(k_max) + k_max max|u|`` below 2 rad per panel and puts
     at least 8 panels per ``timescale`` of the motion; ``breaks`` are times
     where the motion is not smooth (panel edges are put there).
@@ -384,8 +384,8 @@ def linear_moving_bed(x, t, *, shape, h, x_c, displacement=None, velocity=None, 
 
 def _constant_speed_integral(k, om, U, t):
     """I(k) = int_0^t U e^{-i k U tau} cos(omega (t - tau)) dtau in closed form
-    (the sinc form of method.md section 10): cos = (e^{i w (t-tau)} + e^{-i w (t-tau)}) / 2
-    and int_0^t e^{-i a tau} dtau = t e^{-i a t / 2} sinc(a t / 2)."""
+    (the sinc form of method.md section 10): cos z = (e^{iz} + e^{-iz}) / 2 and
+    int_0^t e^{-i a tau} dtau = t e^{-i a t / 2} sinc(a t / 2)."""
     def int_exp(a):
         return t * np.exp(-0.5j * a * t) * np.sinc(a * t / (2 * math.pi))
     return 0.5 * U * (np.exp(1j * om * t) * int_exp(k * U + om) + np.exp(-1j * om * t) * int_exp(k * U - om))
