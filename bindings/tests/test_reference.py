@@ -247,10 +247,13 @@ def test_solitary_wave_speed_and_profile():
     a, h, x0, t = 0.008, 0.04, 1.0, 0.7
     c = ref.solitary_wave_speed(a, h)
     assert c == pytest.approx(math.sqrt(G * h) * 1.1, rel=1e-14)   # a/h = 0.2
-    # Laitone's c^2/gh = 1 + e - e^2/20, expanded to second order in e
-    c2 = ref.solitary_wave_speed(a, h, order=2)
-    assert c2 == pytest.approx(math.sqrt(G * h * (1 + 0.2 - 0.2 ** 2 / 20)), rel=2e-3)
-    assert c2 < c
+    # Laitone's c^2/gh = 1 + e - e^2/20 expanded to second order in e: the
+    # difference from its square root is third order (halving e divides it
+    # by 8; a wrong e^2 coefficient would leave a factor of 4)
+    def gap(e):
+        return abs(ref.solitary_wave_speed(e * h, h, order=2) / math.sqrt(G * h) - math.sqrt(1 + e - e * e / 20))
+    assert gap(0.1) / gap(0.05) == pytest.approx(8, rel=0.1)
+    assert ref.solitary_wave_speed(a, h, order=2) < c
     with pytest.raises(ValueError, match="order = 3"):
         ref.solitary_wave_speed(a, h, order=3)
     kappa = math.sqrt(3 * a / (4 * h ** 3))
