@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .validation import markdown_table, profile_table, validate
+from .validation import body_amplitude, markdown_table, profile_table, validate
 
 # l0 of study 1 as fractions of h = 0.2 m (A = 0.005 m is h/40: the bed
 # deforms, so even A < l0 is carried).
@@ -61,7 +61,8 @@ def _order(l0, err):
 
 
 def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=False):
-    h, A = 0.2, 0.005
+    base = _case(source, "gaussian_small", [])
+    h, A = base.depth, body_amplitude(base)
     runs = []
     extra = [] if level == "full" else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
     T = MICHELE_T if level == "full" else [1.05, 4.2]
@@ -82,19 +83,18 @@ def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=
             for (n, m), e in zip(runs, rms)]
     table = markdown_table(["l0", "A / l0", "particles", "wall s", "max err / A", "rms err / A (worst T)"]
                            + [f"max err / A at T = {t}" for t in T], rows)
-    _plot_convergence(l0, full, rms, summary["order"], out / "small_convergence.png")
+    _plot_convergence(np.array(l0) / h, full, rms, summary["order"], out / "small_convergence.png")
     table += (f"\nObserved order of the error against l0 (least squares over the resolutions): "
               f"{summary['order']:.2f} for the max, {summary['order_rms']:.2f} for the rms.\n")
     return summary, table
 
 
-def _plot_convergence(l0, err_max, err_rms, order, path):
+def _plot_convergence(x, err_max, err_rms, order, path):
+    """Errors against x = l0 / h, log-log, with a first-order line."""
     from .plot import _figure
 
     fig = _figure(640, 440)
     ax = fig.subplots(1, 1)
-    h = 0.2
-    x = np.array(l0) / h
     ax.loglog(x, err_max, "o-", color="k", label="max |η − η_lin| / A")
     ax.loglog(x, err_rms, "s--", color="tab:blue", label="rms / A (worst T)")
     ax.loglog(x, err_max[0] * (x / x[0]), ":", color="0.5", label="first order")
