@@ -18,6 +18,9 @@ Contents
   * linear_translating_gaussian: the closed form for a Gaussian started
     impulsively to constant speed (method.md section 10);
   * linear_moving_bed: any shape, any motion history (quadrature in tau and k);
+  * second_order_moving_bed: the same to second order in the bed amplitude
+    (perturbation of the potential-flow problem, pseudo-spectral in x, exact
+    per-mode rotation plus Gauss quadrature in time);
   * shapes gaussian / semi_ellipse / block and motions instantaneous /
     oscillating with the conventions of the C++ plug-ins;
   * shallow_water_amplitudes: long-wave limit of the translating-bed response;
@@ -44,7 +47,7 @@ __all__ = [
     "BedShape", "Motion",
     "gaussian", "semi_ellipse", "block", "shape_fourier",
     "instantaneous", "oscillating",
-    "linear_translating_gaussian", "linear_moving_bed",
+    "linear_translating_gaussian", "linear_moving_bed", "second_order_moving_bed",
     "shallow_water_amplitudes",
     "dispersion_wavenumber", "wavelength",
     "solitary_wave_speed", "solitary_wave_profile",
@@ -422,6 +425,203 @@ def shallow_water_amplitudes(Fr, A):
     """
     Fr = float(Fr)
     return (Fr * Fr / (Fr * Fr - 1) * A, Fr / (2 * (1 - Fr)) * A, -Fr / (2 * (1 + Fr)) * A)
+
+
+# --------------------------------------------------------------------------
+# Second-order theory
+# --------------------------------------------------------------------------
+def second_order_moving_bed(x, t, *, shape, h, x_c, motion, g=G, parts=False,
+                            half_width=None, k_max=None, length=None, n_x=None,
+                            n_panels=None, breaks=None, timescale=None):
+    """Free surface to second order in the bed amplitude, ``eta = eta1 + eta2``
+    (m), over a bed ``shape`` moved rigidly by ``motion`` (a :class:`Motion`)
+    from its initial centre ``x_c``, the water at rest for t <= 0.
+
+    Problem: inviscid irrotational flow, phi harmonic in b < y < h + eta; bed
+    ``phi_y = b_t + b_x phi_x`` on y = b; surface ``eta_t + phi_x eta_x = phi_y``
+    and ``phi_t + |grad phi|^2 / 2 + g eta = 0`` (p = 0) on y = h + eta. With
+    ``phi = phi1 + phi2``, ``eta = eta1 + eta2`` (order n in b) and the
+    conditions Taylor-expanded about y = 0 and y = h (``phi1_yy = -phi1_xx``)::
+
+        order 1: phi1_y(0) = b_t,  eta1_t = phi1_y(h),  phi1_t(h) = -g eta1
+        order 2: phi2_y(0) = (b phi1_x(0))_x,  eta2_t = phi2_y(h) - (eta1 phi1_x(h))_x,
+                 phi2_t(h) + eta1 phi1_yt(h) + |grad phi1|^2(h) / 2 + g eta2 = 0
+
+    Fourier in x: ``phi_hat = alpha cosh ky + beta sinh(ky) / k`` with the bed
+    flux beta, so ``phi_y(h) = k T psi + beta / cosh kh`` (``psi = phi_hat(h)``,
+    ``T = tanh kh``) and ``phi1_x(0) = i k psi1 / cosh kh - i T b_t_hat``. The
+    second order carries ``Phi2 = psi2 + eta1 w1``, the second-order part of
+    phi(h + eta), instead of psi2: with ``u1 = phi1_x(h)``, ``w1 = phi1_y(h) =
+    eta1_t`` the term eta1 phi1_yt(h) drops out (its b_tt is a delta at an
+    impulsive start and needs the acceleration otherwise), leaving per mode::
+
+        eta_n_t = k T Phi_n + S_n,   Phi_n_t = -g eta_n + R_n
+        S_1 = b_t_hat / cosh kh,     R_1 = 0
+        S_2 = i k FT[b phi1_x(0)] / cosh kh - k T FT[eta1 w1] - i k FT[eta1 u1]
+        R_2 = FT[(w1^2 - u1^2) / 2]
+
+    S_2 carries a factor k (x derivatives) and k T Phi vanishes at k = 0, so
+    ``int eta2 dx = 0``: the rigid body displaces no net volume, exactly, at
+    every order. Neglected: viscosity,
+    surface tension, O(b^3). A bed with a jump (``block``) makes b_x a delta
+    and the bed term diverge logarithmically with ``k_max``; a semi-ellipse
+    converges, slowly.
+
+    Numerics. Each forcing is known from the order below, so each mode is
+    advanced exactly: the rotation at omega plus the Duhamel integral of the
+    forcing on 8-point Gauss-Legendre panels (at most 2 rad of the fastest
+    phase ``omega(2 k_max) + 2 (omega(k_max) + k_max max|u|)``, at least 8 per
+    ``timescale``; edges at 0, the output times and ``breaks``). First-order
+    values at the nodes come from Gauss nodes on [panel start, node], i.e. the
+    linear theory of :func:`linear_moving_bed`. The surface starts flat with
+    psi = 0 at t = 0+ (an impulse cannot change phi where p = 0), so a jump of
+    u at t = 0 only needs no node there. Quadratic products are taken on a
+    periodic grid of period ``length`` (default: the x range and the region
+    the waves, ``sqrt(g h) t``, and the body can have reached, plus 20 h on
+    each side), first-order fields cut at ``k_max`` (where ``k |F(k)|`` falls
+    below 1e-13 of its maximum, at most where sech(kh) does), and grid
+    Nyquist above ``2 k_max``, so the products are alias-free (padding, no
+    truncation). ``n_x`` overrides the grid size, ``n_panels`` the panels.
+
+    t: a time (returns eta at x) or a sequence (returns an array per time,
+    one integration). ``parts=True`` returns ``(eta1, eta2)``.
+    """
+    x = np.asarray(x, dtype=float)
+    times = np.asarray(t, dtype=float)
+    scalar = times.ndim == 0
+    times = np.atleast_1d(times)
+    zeros = np.zeros(times.shape + x.shape)
+    tmax = float(np.max(times, initial=0.0))
+    disp, vel = motion.displacement, motion.velocity
+    breaks = motion.breaks if breaks is None else breaks
+    timescale = motion.timescale if timescale is None else timescale
+    hw = half_width if half_width is not None else getattr(shape, "half_width", None)
+    if hw is None:
+        raise ValueError("a plain callable shape needs half_width")
+    ts = np.linspace(0.0, max(tmax, 0.0), 4097)[1:]
+    Xs = np.asarray(disp(ts), dtype=float) * np.ones_like(ts)
+    umax = float(np.max(np.abs(np.asarray(vel(ts), dtype=float) * np.ones_like(ts)), initial=0.0))
+
+    def done(e1, e2):
+        e1, e2 = (e[0] for e in (e1, e2)) if scalar else (e1, e2)
+        return (e1, e2) if parts else e1 + e2
+
+    if tmax <= 0 or umax == 0:
+        return done(zeros, zeros.copy())
+
+    def F(k):
+        return shape_fourier(shape, k, half_width=hw)
+
+    if k_max is None:
+        k_max = _kmax_from_envelope(lambda k: k * np.abs(F(k)), math.log(2 / _KMAX_TOL) / h)
+    c0 = math.sqrt(g * h)
+    if length is None:
+        lo = min(float(np.min(x, initial=x_c)), x_c + float(Xs.min()) - c0 * tmax - hw)
+        hi = max(float(np.max(x, initial=x_c)), x_c + float(Xs.max()) + c0 * tmax + hw)
+        length = hi - lo + 40 * h
+    if n_x is None:
+        n_x = _fft_size(2 * k_max * length / math.pi + 4)
+    n, dx = int(n_x), length / n_x
+    k = 2 * math.pi / length * np.arange(n // 2 + 1)
+    om = _omega(k, h, g)
+    sech = _sech(k * h)
+    Fk = np.where(k <= k_max, F(k), 0.0) * np.exp(-1j * k * x_c)
+
+    def bed(tau):   # b_hat, b_t_hat at times tau (any shape) -> (..., modes)
+        Xt = np.asarray(disp(tau), dtype=float) * np.ones_like(tau)
+        ut = np.asarray(vel(tau), dtype=float) * np.ones_like(tau)
+        b = Fk * np.exp(-1j * k * Xt[..., None])
+        return b, -1j * k * ut[..., None] * b
+
+    def rotate(dt, e, p):   # exact free evolution: e_t = k T p, p_t = -g e
+        c, s = np.cos(om * dt), np.sin(om * dt)
+        return c * e + (om / g) * s * p, c * p - g * dt * np.sinc(om * dt / math.pi) * e
+
+    xg, wg = np.polynomial.legendre.leggauss(8)
+
+    def first_order(e, p, a, tau):   # state at a -> state at the times tau
+        d = tau - a
+        s = a + 0.5 * d[:, None] * (1 + xg)
+        _, bt = bed(s)
+        f = bt * sech * (0.5 * d[:, None] * wg)[..., None]
+        lag = (tau[:, None] - s)[..., None]
+        e_free, p_free = rotate(d[:, None], e, p)
+        return (e_free + (np.cos(om * lag) * f).sum(axis=1),
+                p_free - (g * lag * np.sinc(om * lag / math.pi) * f).sum(axis=1))
+
+    if n_panels is None:
+        rate = float(_omega(2 * k_max, h, g) + 2 * (_omega(k_max, h, g) + k_max * umax))
+        n_panels = int(max(16, math.ceil(rate * tmax / 2.0)))
+        if timescale:
+            n_panels = max(n_panels, int(math.ceil(8 * tmax / timescale)))
+    out_t = np.unique(times[times > 0])
+    edges = np.unique(np.concatenate([np.linspace(0.0, tmax, n_panels + 1), out_t,
+                                      [b for b in breaks if 0 < b < tmax]]))
+    e1 = p1 = e2 = p2 = np.zeros(k.size, dtype=complex)
+    saved = {}
+    for a, b in zip(edges[:-1], edges[1:]):
+        tau = 0.5 * (a + b) + 0.5 * (b - a) * xg
+        E1, P1 = first_order(e1, p1, a, np.append(tau, b))
+        bh, bth = bed(tau)
+        S, R = _quadratic_forcing(E1[:-1], P1[:-1], bh, bth, k, h, n, dx)
+        wS, wR = rotate((b - tau)[:, None], S * (0.5 * (b - a) * wg)[:, None],
+                        R * (0.5 * (b - a) * wg)[:, None])
+        e2, p2 = rotate(b - a, e2, p2)
+        e1, p1, e2, p2 = E1[-1], P1[-1], e2 + wS.sum(axis=0), p2 + wR.sum(axis=0)
+        if b in out_t:
+            saved[b] = (e1, e2)
+    # eta(x) = (1 / L) sum over all modes = (2 / L) Re sum_{k >= 0} w eta_hat e^{ikx}
+    wk = np.full(k.size, 2.0 / length)
+    wk[0] *= 0.5
+    if n % 2 == 0:
+        wk[-1] *= 0.5
+    coef = np.array([saved[s][i] * wk for s in out_t for i in (0, 1)]).T
+    vals = np.empty(x.shape + (coef.shape[1],))
+    flat, res = x.ravel(), vals.reshape(-1, coef.shape[1])
+    step = max(1, _CHUNK // k.size)
+    for i in range(0, flat.size, step):
+        res[i:i + step] = (np.exp(1j * flat[i:i + step, None] * k) @ coef).real
+    e1s, e2s = zeros, zeros.copy()
+    for j, s in enumerate(times):
+        if s > 0:
+            m = int(np.searchsorted(out_t, s))
+            e1s[j], e2s[j] = vals[..., 2 * m], vals[..., 2 * m + 1]
+    return done(e1s, e2s)
+
+
+def _quadratic_forcing(e1, p1, b, bt, k, h, n, dx):
+    """Second-order forcing ``(S_2, R_2)`` of :func:`second_order_moving_bed`
+    from first-order Fourier amplitudes eta1, psi1 and the bed b_hat, b_t_hat
+    (continuous-transform convention, rows = instants), by products on the
+    periodic grid of n points, spacing dx: alias-free, hence exact, when the
+    inputs vanish above k_max and the grid Nyquist exceeds 2 k_max."""
+    sech, kT, ik = _sech(k * h), k * np.tanh(k * h), 1j * k
+
+    def grid(f):
+        return np.fft.irfft(f, n, axis=-1) / dx
+
+    def hat(f):
+        return np.fft.rfft(f, axis=-1) * dx
+
+    eta1, u1 = grid(e1), grid(ik * p1)
+    w1 = grid(kT * p1 + sech * bt)
+    ub = grid(ik * sech * p1 - 1j * np.tanh(k * h) * bt)
+    S = ik * sech * hat(grid(b) * ub) - kT * hat(eta1 * w1) - ik * hat(eta1 * u1)
+    return S, hat(0.5 * (w1 * w1 - u1 * u1))
+
+
+def _fft_size(n_min):
+    """Smallest even 5-smooth integer >= n_min (fast FFT sizes)."""
+    n = max(8, int(math.ceil(n_min)))
+    n += n % 2
+    while True:
+        m = n
+        for p in (2, 3, 5):
+            while m % p == 0:
+                m //= p
+        if m == 1:
+            return n
+        n += 2
 
 
 # --------------------------------------------------------------------------

@@ -296,3 +296,233 @@ def test_constant_speed_closed_form_matches_tau_quadrature():
                                  displacement=mot.displacement, velocity=mot.velocity)
     assert np.max(np.abs(fast - slow)) <= 1e-8 * 0.0065
     assert np.max(np.abs(fast)) > 0.2 * 0.0065
+
+
+# ---------------------------------------------------------------- second order
+MICHELE_T = (1.05, 4.2, 6.3)
+
+
+def michele_second_order(A=MICHELE["A"], x=None, **kw):
+    """(x, eta1, eta2) of the Michele case at the three times (one integration)."""
+    x = np.linspace(-2.0, 4.0, 1201) if x is None else x   # X = -10..20 h
+    e1, e2 = ref.second_order_moving_bed(
+        x, [michele_time(T) for T in MICHELE_T], shape=ref.gaussian(A, MICHELE["beta"]),
+        h=MICHELE["h"], x_c=0.0, motion=ref.instantaneous(MICHELE["u"]), parts=True, **kw)
+    return x, e1, e2
+
+
+def test_second_order_first_part_is_linear_theory():
+    # eta1 is the linear theory by another route (periodic grid, Gauss panels
+    # of the Duhamel integral vs the closed-form tau integral and a finer k
+    # trapezoid): both spectrally accurate, measured 1.7e-15 A; 1e-9 A.
+    A = MICHELE["A"]
+    x, e1, e2 = michele_second_order()
+    for T, a1 in zip(MICHELE_T, e1):
+        lin = ref.linear_moving_bed(x, michele_time(T), shape=ref.gaussian(A, MICHELE["beta"]),
+                                    h=MICHELE["h"], x_c=0.0, motion=ref.instantaneous(MICHELE["u"]))
+        assert np.max(np.abs(a1 - lin)) <= 1e-9 * A
+    # a scalar t gives the last row (other panel edges: measured 2e-16 A)
+    s1, s2 = ref.second_order_moving_bed(
+        x, michele_time(6.3), shape=ref.gaussian(A, MICHELE["beta"]), h=MICHELE["h"], x_c=0.0,
+        motion=ref.instantaneous(MICHELE["u"]), parts=True)
+    assert s1.shape == x.shape
+    assert np.max(np.abs(s1 - e1[-1])) <= 1e-12 * A and np.max(np.abs(s2 - e2[-1])) <= 1e-12 * A
+    both = ref.second_order_moving_bed(
+        x, [0.0, michele_time(6.3)], shape=ref.gaussian(A, MICHELE["beta"]), h=MICHELE["h"],
+        x_c=0.0, motion=ref.instantaneous(MICHELE["u"]))
+    assert np.all(both[0] == 0)                  # still water before the start
+    assert np.max(np.abs(both[1] - s1 - s2)) <= 1e-12 * A
+
+
+def test_second_order_handles_oscillating_and_general_motions():
+    # Oscillating MSD (u jumps to X0 w cos(phi) at t = 0): eta1 against the
+    # Gauss-panel linear theory, measured 7e-16 A; 1e-9 A. eta2 of that case
+    # is ~4 % of eta1 here (not comparing zeros).
+    h, A = 0.2, 0.01
+    x = np.linspace(-5.0, 5.0, 401)
+    shape, mot = ref.gaussian(A, 20.0), ref.oscillating(0.03, 1.0, 0.4)
+    e1, e2 = ref.second_order_moving_bed(x, [2.0, 4.0], shape=shape, h=h, x_c=0.0, motion=mot,
+                                         parts=True)
+    for t, a1, a2 in zip((2.0, 4.0), e1, e2):
+        lin = ref.linear_moving_bed(x, t, shape=shape, h=h, x_c=0.0, motion=mot)
+        assert np.max(np.abs(a1 - lin)) <= 1e-9 * A
+        assert 0.01 * np.max(np.abs(a1)) < np.max(np.abs(a2)) < 0.1 * np.max(np.abs(a1))
+    # a bare Motion of callables (no constant_speed) and a bare f(s) give the
+    # instantaneous() / gaussian() answer: measured 9e-14 A and 4e-13 of
+    # max|eta2| (numerical F(k)); 1e-9.
+    A, beta, x_c, t = 0.02, 7.3, 0.3, 0.7
+    fast = ref.instantaneous(0.8)
+    a1, a2 = ref.second_order_moving_bed(x, t, shape=ref.gaussian(A, beta), h=h, x_c=x_c,
+                                         motion=fast, parts=True)
+    b1, b2 = ref.second_order_moving_bed(x, t, shape=lambda s: A * np.exp(-beta * s * s),
+                                         half_width=2.1, h=h, x_c=x_c, parts=True,
+                                         motion=ref.Motion(fast.displacement, fast.velocity))
+    assert np.max(np.abs(a1 - b1)) <= 1e-9 * A
+    assert np.max(np.abs(a2 - b2)) <= 1e-9 * np.max(np.abs(a2))
+
+
+def test_second_order_defaults_are_converged():
+    # Doubling the period, the grid or the panels, or raising k_max, changes
+    # eta2 by rounding only (measured <= 1.4e-15 of max|eta2|); 1e-10. A grid
+    # below the 2 k_max Nyquist (80 points instead of 200) aliases the
+    # products and does show (measured 2 %).
+    _, e1, e2 = michele_second_order()
+    scale = np.max(np.abs(e2))
+    for kw in (dict(length=20.0), dict(n_x=512), dict(n_panels=120), dict(k_max=40.0)):
+        _, f1, f2 = michele_second_order(**kw)
+        assert np.max(np.abs(f2 - e2)) <= 1e-10 * scale
+    _, f1, f2 = michele_second_order(n_x=80)
+    assert np.max(np.abs(f2 - e2)) > 1e-3 * scale
+
+
+def test_second_order_part_scales_as_amplitude_squared():
+    # eta1 is linear and eta2 a quadratic form of the first-order fields, and
+    # neither the grid nor the panels depend on A (k_max is set relative to
+    # max |k F|), so halving A halves eta1 and quarters eta2 to rounding
+    # (measured exactly 0: halving is exact in binary); 1e-10. eta2 is not small at the paper's A/h = 0.225
+    # (max|eta2| / max|eta1| = 0.44 at T = 6.3).
+    _, e1, e2 = michele_second_order()
+    _, h1, h2 = michele_second_order(A=MICHELE["A"] / 2)
+    assert np.max(np.abs(2 * h1 - e1)) <= 1e-10 * np.max(np.abs(e1))
+    assert np.max(np.abs(4 * h2 - e2)) <= 1e-10 * np.max(np.abs(e2))
+    assert np.max(np.abs(e2[-1])) > 0.2 * np.max(np.abs(e1[-1]))
+
+
+def test_second_order_reduces_to_linear_as_amplitude_vanishes():
+    # (eta - eta_lin) / A with eta_lin from linear_moving_bed: = eta2 / A (plus
+    # quadrature noise ~1e-15) so it halves with A: ratio 2, measured to
+    # 8e-14; 1e-6.
+    h, beta, t = MICHELE["h"], MICHELE["beta"], michele_time(6.3)
+    x = np.linspace(-2.0, 4.0, 601)
+    mot = ref.instantaneous(MICHELE["u"])
+    r = []
+    for A in (0.01, 0.005, 0.0025):
+        shape = ref.gaussian(A, beta)
+        eta = ref.second_order_moving_bed(x, t, shape=shape, h=h, x_c=0.0, motion=mot)
+        lin = ref.linear_moving_bed(x, t, shape=shape, h=h, x_c=0.0, motion=mot)
+        r.append(np.max(np.abs(eta - lin)) / A)
+    assert r[0] / r[1] == pytest.approx(2, rel=1e-6)
+    assert r[1] / r[2] == pytest.approx(2, rel=1e-6)
+
+
+def test_small_gaussian_crest_is_linear_plus_order_amplitude_squared():
+    # A/h = 0.025: the crest exceeds the linear crest by c2 (A/h)^2 h, i.e. by
+    # O(A/h) of itself. Expected size: the particle solver's nonlinear crest
+    # at A/h = 0.225 is 7.5 % above linear at T = 6.3, so about 0.8 % here;
+    # we check 0.2-2 % (measured 0.55, 0.61, 0.87 % at T = 6.3, 4.2, 1.05).
+    # Quadratic: c2 = excess / ((A/h)^2 h) is the same at A/h = 0.0125 up to
+    # O(A) (crest shift) and sampling (dx = 0.6 mm, crest width ~0.3 m):
+    # measured within 0.25 %; 2 %. The excess is eta2 at the linear crest to
+    # O(A^3): measured within 0.5 %; 2 %.
+    h = MICHELE["h"]
+    x = np.linspace(-2.0, 4.0, 10001)
+    c2 = []
+    for A in (0.025 * h, 0.0125 * h):
+        _, e1, e2 = michele_second_order(A=A, x=x)
+        row = []
+        for a1, a2 in zip(e1, e2):
+            lin, x_lin, _, _ = ref.crest_trough(x, a1)
+            crest = ref.crest_trough(x, a1 + a2)[0]
+            excess = crest - lin
+            assert 0.002 * lin < excess < 0.02 * lin
+            assert excess == pytest.approx(a2[np.argmax(a1)], rel=0.02)
+            row.append(excess / ((A / h) ** 2 * h))
+        c2.append(row)
+    assert c2[0] == pytest.approx(c2[1], rel=0.02)
+
+
+def test_second_order_forcing_gives_stokes_bound_harmonic():
+    # Surface terms in full depth: feed the forcing a linear progressive wave
+    # eta1 = a cos(kx - wt), psi1 = (g a / w) sin(kx - wt), flat bed. The
+    # particular response at (2k, 2w) of eta_t = kT Phi + S, Phi_t = -g eta + R
+    # must be Stokes's second harmonic (k a^2 / 4) cosh kh (2 + cosh 2kh) /
+    # sinh^3 kh. Exact algebra, rounding (measured 1e-15); 1e-10. It
+    # discriminates: without the eta1 w1 and w1^2 terms the ratio is
+    # 1.23 / 1.72 / 2.48 at kh = 0.5 / 1 / 3, without R 0.56 / 0.35 / 0.01.
+    n, m, L, a = 32, 3, 2.0, 1e-3
+    k = 2 * np.pi / L * np.arange(n // 2 + 1)
+    for kh in (0.5, 1.0, 3.0):
+        h = kh / k[m]
+        w = math.sqrt(G * k[m] * math.tanh(kh))
+        e1, p1, zero = (np.zeros((1, k.size), complex) for _ in range(3))
+        e1[0, m], p1[0, m] = a * L / 2, G * a / w * L / 2j     # (1/L) sum convention
+        S, R = (f[0] for f in ref._quadratic_forcing(e1, p1, zero, zero, k, h, n, L / n))
+        assert np.max(np.abs(np.delete(S, 2 * m))) < 1e-12 * np.abs(S[2 * m])
+        K = k[2 * m] * math.tanh(k[2 * m] * h)
+        E = (K * R[2 * m] - 2j * w * S[2 * m]) / (G * K - 4 * w * w)
+        stokes = k[m] * a * a / 4 * math.cosh(kh) * (2 + math.cosh(2 * kh)) / math.sinh(kh) ** 3
+        assert 2 * E / L == pytest.approx(stokes, rel=1e-10)
+
+
+def _shallow_water(A, beta, h, U, t_end, L=60.0, n=256, dt=0.02):
+    """Fully nonlinear shallow-water equations over the bed A exp(-beta (x -
+    U t)^2) started at t = 0: eta_t = b_t - ((h + eta - b) u)_x, u_t = -(u^2 / 2
+    + g eta)_x; periodic pseudo-spectral (2/3 rule), classical RK4."""
+    x = -L / 2 + L / n * np.arange(n)
+    k = 2 * np.pi * np.fft.rfftfreq(n, L / n)
+    ik = 1j * k * (k < 2 / 3 * k.max())
+
+    def ddx(f):
+        return np.fft.irfft(ik * np.fft.rfft(f), n)
+
+    def rhs(t, eta, u):
+        s = x - U * t
+        b = A * np.exp(-beta * s * s)
+        return 2 * beta * s * U * b - ddx((h + eta - b) * u), -ddx(0.5 * u * u + G * eta)
+
+    eta, u = np.zeros(n), np.zeros(n)
+    for i in range(int(round(t_end / dt))):
+        t = i * dt
+        k1 = rhs(t, eta, u)
+        k2 = rhs(t + dt / 2, eta + dt / 2 * k1[0], u + dt / 2 * k1[1])
+        k3 = rhs(t + dt / 2, eta + dt / 2 * k2[0], u + dt / 2 * k2[1])
+        k4 = rhs(t + dt, eta + dt * k3[0], u + dt * k3[1])
+        eta = eta + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        u = u + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    return x, eta
+
+
+def test_second_order_long_wave_limit_is_nonlinear_shallow_water():
+    # Independent check of the bed term and the time integration: an
+    # independent, fully nonlinear shallow-water solver (RK4, its own grid),
+    # whose even part in A, (eta(A) + eta(-A)) / 2, is its eta2 + O(A^4).
+    # Long Gaussians (kh ~ 0.1 and 0.05), Fr = 0.5, t = 6 s; the mismatch is
+    # dispersion, O((kh)^2): measured 2.2 % and 0.35 % of max|eta2| (linear
+    # parts: 0.56 % and 0.10 %); 3 % and 0.6 %. Discriminating: dropping the
+    # bed term, the eta1 u1 flux or R_2 gives 70 %, 24 %, 20 %. Volume:
+    # int eta2 dx = 0 over the whole period (measured 3e-17 of int|eta2|;
+    # 1e-12), as it must: the rigid body displaces no net volume.
+    h, A, t = 0.1, 0.002, 6.0
+    U = 0.5 * math.sqrt(G * h)
+    for beta, L, tol in ((0.25, 60.0, 0.03), (0.0625, 80.0, 0.006)):
+        x, plus = _shallow_water(A, beta, h, U, t, L=L)
+        _, minus = _shallow_water(-A, beta, h, U, t, L=L)
+        e1, e2 = ref.second_order_moving_bed(x, t, shape=ref.gaussian(A, beta), h=h, x_c=0.0,
+                                             motion=ref.instantaneous(U), parts=True)
+        even = 0.5 * (plus + minus)
+        assert np.max(np.abs(e2 - even)) <= tol * np.max(np.abs(e2))
+        assert np.max(np.abs(e2)) > 0.2 * A * A / h          # not zeros: 0.89, 0.30
+        assert abs(np.sum(e2)) <= 1e-12 * np.sum(np.abs(e2))
+
+
+def print_michele_second_order_table():
+    """Crest and trough of eta / h over X = -10..20 h, linear and second order,
+    for the Michele et al. (2022) Gaussian (not a test: the numbers for the
+    validation notes). ``python3 bindings/tests/test_reference.py``."""
+    import time
+    t0 = time.perf_counter()
+    ref.second_order_moving_bed(
+        np.linspace(-2.0, 4.0, 1201), michele_time(6.3), shape=ref.gaussian(MICHELE["A"], MICHELE["beta"]),
+        h=MICHELE["h"], x_c=0.0, motion=ref.instantaneous(MICHELE["u"]))
+    print(f"one profile at T = 6.3 (1201 points): {time.perf_counter() - t0:.3f} s")
+    x, e1, e2 = michele_second_order()
+    h = MICHELE["h"]
+    print("   T   linear crest  trough   second-order crest  trough")
+    for T, a1, a2 in zip(MICHELE_T, e1, e2):
+        c1, _, t1, _ = ref.crest_trough(x, a1)
+        c2, _, t2, _ = ref.crest_trough(x, a1 + a2)
+        print(f"{T:5.2f}   {c1 / h:8.4f}  {t1 / h:8.4f}   {c2 / h:12.4f}  {t2 / h:10.4f}")
+
+
+if __name__ == "__main__":
+    print_michele_second_order_table()
