@@ -46,8 +46,10 @@ def _validate(args) -> int:
         overrides.append(f"scene.l0={args.l0!r}")
     case = _core.load_case(args.case, overrides)
     out = Path(args.out) if args.out else Path("out") / "validate" / case.name
-    m = validate(case, out, T=args.T, threads=args.threads, progress=None)
+    m = validate(case, out, T=args.T, threads=args.threads, progress=None, second_order=args.second_order)
     print((out / "table.md").read_text())
+    if "max_diff_second_order" in m:
+        print(f"largest |crest or trough - second order| / h = {m['max_diff_second_order']:.4f}")
     print(f"max |eta - eta_lin| / A = {m['max_error_over_A']:.4f}; "
           f"{m['run']['particles']['total']} particles, {m['run']['steps']} steps, "
           f"{m['run']['wall_seconds']:.1f} s")
@@ -102,6 +104,8 @@ def main(argv=None) -> int:
     v.add_argument("--T", type=float, nargs="+", help="profile times as T = t sqrt(g/h) (default: 3 to the end)")
     v.add_argument("--out", help="output directory (default out/validate/<case name>)")
     v.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
+    v.add_argument("--second-order", action="store_true",
+                   help="compare the profiles with second-order theory too (a smooth bed clear of Fr = 1)")
     v.set_defaults(func=_validate)
 
     s = sub.add_parser("studies", help="run the validation studies; --docs rewrites docs/validation.md")

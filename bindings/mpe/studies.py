@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .validation import body_amplitude, markdown_table, profile_table, validate
+from .validation import body_amplitude, markdown_table, profile_table, second_order_table, validate
 
 # l0 of study 1 as fractions of h = 0.2 m (A = 0.005 m is h/40: the bed
 # deforms, so even A < l0 is carried).
@@ -41,6 +41,9 @@ SENSITIVITY = [
     ("settling 2 s instead of 1 s", ["scene.settle_time=2.0"]),
 ]
 MICHELE_T = [1.05, 4.2, 6.3]
+# Study 2's target: |MPE - second order| of crests and troughs, in h, at the
+# paper's resolution (the paper's MPE reaches 0.002-0.006 h, its Table 2).
+MICHELE_TARGET = 0.003
 
 
 def _case(source, name, overrides):
@@ -108,12 +111,30 @@ def _plot_convergence(x, err_max, err_rms, order, path):
 
 
 def study_paper_gaussian(source, out, level, threads=None, progress=None, reuse=False):
-    over = [] if level == "full" else ["scene.l0=0.01", "time.end=0.6"]
-    T = MICHELE_T if level == "full" else [1.05, 4.2]
-    case = _case(source, "gaussian_michele", over)
-    m = _validate(case, out / "paper_gaussian", reuse, T=T, threads=threads, progress=progress,
-                 label=f"A = 0.045 m, l0 = {case.l0:g} m")
-    return m, profile_table(m["profiles"])
+    paper = _case(source, "gaussian_michele", [])
+    # coarse: the shipped h/10 variant (seconds), at the same three times
+    case = paper if level == "full" else _case(source, "gaussian_michele_coarse", [])
+    m = _validate(case, out / "paper_gaussian", reuse, T=MICHELE_T, threads=threads, progress=progress,
+                 label=f"A = 0.045 m, l0 = {case.l0:g} m", second_order=True)
+    return m, paper_gaussian_table(m, paper.l0)
+
+
+def paper_gaussian_table(m, paper_l0):
+    """Study 2's tables: against linear theory, then against second-order
+    theory in the form of the paper's Table 2, with the target (in h) at the
+    paper's resolution `paper_l0` and whether this run meets it."""
+    worst = m["max_diff_second_order"]
+    if m["l0"] == paper_l0:
+        verdict = "met" if worst <= MICHELE_TARGET else "**not met**"
+    else:
+        verdict = f"the target is for l0 = {paper_l0:g} m, not this resolution"
+    return (profile_table(m["profiles"])
+            + "\nAgainst second-order theory (`mpe.reference.second_order_moving_bed`), "
+              "the form of the paper's Table 2 (Δ = MPE − theory):\n\n"
+            + second_order_table(m["profiles"])
+            + f"\nTarget: |Δ crest| and |Δ trough| ≤ {MICHELE_TARGET:g} h against second order at the "
+              f"paper's resolution (l0 = {paper_l0:g} m), where the paper's MPE reaches 0.002-0.006 h. "
+              f"Here (l0 = {m['l0']:g} m) the largest is {worst:.4f} h: {verdict}.\n")
 
 
 def study_lee(source, out, level, threads=None, progress=None, reuse=False):
@@ -228,7 +249,8 @@ def write_docs(out: Path, docs: Path):
              "included below. Errors are relative to the still-water depth h (crests and troughs, "
              "the form of the paper's Tables 1 and 2) or to the bed amplitude A (whole profiles, "
              "max over the region the waves can have reached, 2 h clear of the walls). Linear "
-             "theory is `mpe.reference.linear_moving_bed` for the same bed shape and motion.", ""]
+             "theory is `mpe.reference.linear_moving_bed` for the same bed shape and motion; study 2 "
+             "also compares with second-order theory, `mpe.reference.second_order_moving_bed`.", ""]
     findings = docs / "validation_findings.md"
     if findings.exists():
         lines += [findings.read_text().strip(), ""]

@@ -3,7 +3,8 @@ itself (mpe.reference), and write figures, an error table and metrics.
 
 validate(case) measures free-surface profiles at chosen times and the case's
 gauge series, and compares both with linear theory for the same bed shape
-and motion (method.md section 10). Depending on the motion it adds:
+and motion (method.md section 10); second_order=True compares the profiles
+with second-order theory too (the paper's Table 2). Depending on the motion it adds:
 - translating near the critical speed (0.8 <= Fr <= 1.2): the leading
   upstream crest tracked in time, its speed against KdV's sqrt(gh)(1 + a/2h);
 - oscillating: gauge spectra (forcing frequency and harmonics) and the
@@ -30,7 +31,8 @@ from .plot import _figure
 from .io import GaugeSeries
 from .progress import ProgressBar
 
-__all__ = ["Measured", "simulate", "linear_reference", "validate", "body_amplitude"]
+__all__ = ["Measured", "simulate", "linear_reference", "second_order_reference", "validate",
+           "body_amplitude"]
 
 
 # --------------------------------------------------------------------------
@@ -113,6 +115,40 @@ def linear_reference(case, x, t, *, truncated=False):
                                  shape=reference_shape(case, truncated),
                                  h=case.depth, x_c=b["x_center"], motion=reference_motion(case),
                                  g=case.g)
+
+
+def second_order_reference(case, x, t):
+    """Second-order elevation eta1 + eta2 (m) at x (m, 1-D) for the case's
+    body (mpe.reference.second_order_moving_bed, the untruncated shape); t a
+    time or a sequence (one integration, an array per time). Cached per case,
+    x and times, so the table and the figure share one integration.
+
+    It applies to a smooth bed shape moved horizontally and small against the
+    depth: the Gaussian cases (a rigid one as the shape before the plug-in's
+    cut; a semi-ellipse converges slowly). Not to a block, whose jump makes
+    the bed term diverge (refused), nor near the critical speed (say
+    0.8 <= Fr <= 1.2, Lee's cases), where the response is no longer small in
+    A/h (linear theory grows without bound at Fr = 1) and solitons form, nor
+    at large A/h or large strokes."""
+    b = _check_second_order(case)
+    x = np.ascontiguousarray(x, dtype=float).ravel()
+    times = np.asarray(t, dtype=float)
+    eta = _second_order(_key(b, "shape"), _key(b, "motion", base_dir=case.base_dir), case.depth,
+                        float(b["x_center"]), case.g, x.tobytes(), tuple(np.atleast_1d(times).tolist()))
+    return eta[0].copy() if times.ndim == 0 else eta.copy()
+
+
+def _check_second_order(case):
+    b = _body(case)
+    if b["shape"] == "block":
+        raise ValueError("no second-order reference for a block: its jump makes the bed term diverge")
+    return b
+
+
+@functools.lru_cache(maxsize=8)
+def _second_order(shape_key, motion_key, h, x_c, g, x_bytes, times):
+    return ref.second_order_moving_bed(np.frombuffer(x_bytes), list(times), shape=_shape(shape_key, None),
+                                       h=h, x_c=x_c, motion=_motion(motion_key), g=g)
 
 
 # --------------------------------------------------------------------------
@@ -241,13 +277,17 @@ def wave_window(case, t):
     return max(lo, w0 + 2 * case.depth), min(hi, w1 - 2 * case.depth)
 
 
-def compare_profiles(case, m: Measured, *, truncated=False):
+def compare_profiles(case, m: Measured, *, truncated=False, second_order=False):
     """One row per profile time: crest and trough (eta/h) of MPE and linear
     theory, their differences over h, and max |eta - eta_lin| / A, with the
-    MPE profile smoothed over 2 l0 (smooth(); the raw maximum is kept too)."""
+    MPE profile smoothed over 2 l0 (smooth(); the raw maximum is kept too).
+    second_order: the same against second-order theory in the `_second_order`
+    keys (the paper's Table 2; see second_order_reference for where it holds)."""
     A, h = body_amplitude(case), case.depth
+    xc = _body(case)["x_center"]
+    second = second_order_reference(case, m.x, m.times) if second_order else None
     rows = []
-    for t, eta in zip(m.times, m.profiles):
+    for i, (t, eta) in enumerate(zip(m.times, m.profiles)):
         lo, hi = wave_window(case, t)
         sel = (m.x >= lo) & (m.x <= hi) & np.isfinite(eta)
         x, raw = m.x[sel], eta[sel]
@@ -259,13 +299,21 @@ def compare_profiles(case, m: Measured, *, truncated=False):
             "T": _T(case, t), "t": t, "window": [lo, hi], "readings": int(sel.sum()),
             "missing": int(((m.x >= lo) & (m.x <= hi)).sum() - sel.sum()),
             "crest_mpe": c_s / h, "crest_linear": c_l / h, "crest_diff": (c_s - c_l) / h,
-            "crest_X_mpe": (xc_s - _body(case)["x_center"]) / h,
-            "crest_X_linear": (xc_l - _body(case)["x_center"]) / h,
+            "crest_X_mpe": (xc_s - xc) / h, "crest_X_linear": (xc_l - xc) / h,
             "trough_mpe": t_s / h, "trough_linear": t_l / h, "trough_diff": (t_s - t_l) / h,
             "max_error_over_A": float(np.max(np.abs(e - lin)) / A),
             "rms_error_over_A": float(np.sqrt(np.mean((e - lin) ** 2)) / A),
             "max_error_over_A_unsmoothed": float(np.max(np.abs(raw - lin)) / A),
         })
+        if second is not None:
+            two = second[i][sel]
+            c_2, xc_2, t_2, _ = ref.crest_trough(x, two)
+            rows[-1].update({
+                "crest_second_order": c_2 / h, "crest_diff_second_order": (c_s - c_2) / h,
+                "crest_X_second_order": (xc_2 - xc) / h,
+                "trough_second_order": t_2 / h, "trough_diff_second_order": (t_s - t_2) / h,
+                "max_error_over_A_second_order": float(np.max(np.abs(e - two)) / A),
+            })
     return rows
 
 
@@ -433,12 +481,14 @@ def oscillation_analysis(case, m: Measured):
 # --------------------------------------------------------------------------
 # Figures and tables
 # --------------------------------------------------------------------------
-def plot_profiles(case, m: Measured, path, *, truncated_too=False, title=None):
-    """eta/h against X = (x - x_c)/h at each profile time, MPE against linear theory."""
+def plot_profiles(case, m: Measured, path, *, truncated_too=False, second_order=False, title=None):
+    """eta/h against X = (x - x_c)/h at each profile time, MPE against linear
+    theory (and second-order theory with `second_order`)."""
     h, xc = case.depth, _body(case)["x_center"]
+    second = second_order_reference(case, m.x, m.times) if second_order else None
     fig = _figure(1000, 90 + 230 * len(m.times))
     axes = fig.subplots(len(m.times), 1, squeeze=False)[:, 0]
-    for ax, t, eta in zip(axes, m.times, m.profiles):
+    for i, (ax, t, eta) in enumerate(zip(axes, m.times, m.profiles)):
         lo, hi = wave_window(case, t)
         sel = (m.x >= lo) & (m.x <= hi)
         X = (m.x[sel] - xc) / h
@@ -448,6 +498,8 @@ def plot_profiles(case, m: Measured, path, *, truncated_too=False, title=None):
         if truncated_too:
             ax.plot(X, linear_reference(case, m.x[sel], t, truncated=True) / h, "--",
                     color="tab:blue", lw=1.0, label="linear, bed truncated as built")
+        if second is not None:
+            ax.plot(X, second[i][sel] / h, "-", color="tab:green", lw=1.2, label="second-order theory")
         ax.set_ylabel(r"$\eta/h$")
         ax.text(0.01, 0.92, f"T = {_T(case, t):.2f}", transform=ax.transAxes, va="top")
         ax.grid(alpha=0.3)
@@ -507,18 +559,39 @@ def profile_table(rows):
           f"{r['max_error_over_A']:.3f}"] for r in rows])
 
 
+def second_order_table(rows):
+    """The paper's Table 2 form: crest and trough of MPE and second-order
+    theory (eta/h) and their differences (MPE - theory) over h."""
+    return markdown_table(
+        ["T", "crest MPE", "crest 2nd order", "Δ crest / h", "trough MPE", "trough 2nd order",
+         "Δ trough / h", "max abs(η − η₂) / A"],
+        [[f"{r['T']:.2f}", f"{r['crest_mpe']:.4f}", f"{r['crest_second_order']:.4f}",
+          f"{r['crest_diff_second_order']:+.4f}", f"{r['trough_mpe']:.4f}", f"{r['trough_second_order']:.4f}",
+          f"{r['trough_diff_second_order']:+.4f}", f"{r['max_error_over_A_second_order']:.3f}"] for r in rows])
+
+
+def max_diff_second_order(rows):
+    """Largest |Δ crest| or |Δ trough| against second-order theory (in h)."""
+    return max((max(abs(r["crest_diff_second_order"]), abs(r["trough_diff_second_order"])) for r in rows),
+               default=math.nan)
+
+
 # --------------------------------------------------------------------------
 # One case
 # --------------------------------------------------------------------------
 def validate(case, out, *, T=None, profile_interval=None, threads=None, progress=None, label=None,
-             reuse=False):
+             reuse=False, second_order=False):
     """Run `case`, compare with its reference, write into `out`:
     profiles.png, gauges.png, (crest_track.png | spectra.png), table.md,
     metrics.json and measured.npz (the raw profiles and gauges). T: profile
     times as T = t sqrt(g/h) (default 3 evenly spaced to the end). reuse:
     take measured.npz of an earlier run of the same case and l0 instead of
-    running again (to recompute metrics and figures). Returns the metrics."""
-    b = _body(case)  # refuse what cannot be compared before writing anything
+    running again (to recompute metrics and figures). second_order: the
+    profiles against second-order theory too (figure, the paper's Table 2 in
+    table.md, the `_second_order` keys of the profile rows and
+    `max_diff_second_order` in metrics.json; where it holds:
+    second_order_reference). Returns the metrics."""
+    b = _check_second_order(case) if second_order else _body(case)  # refuse before writing anything
     reference_shape(case)
     reference_motion(case)
     out = Path(out)
@@ -551,12 +624,15 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     name = label or case.name
     metrics = {"case": case.name, "label": name, "l0": case.l0, "depth": case.depth,
                "l0_over_h": case.l0 / case.depth, "A": body_amplitude(case), "Fr": Fr,
-               "run": m.run, "profiles": compare_profiles(case, shown)}
+               "run": m.run, "profiles": compare_profiles(case, shown, second_order=second_order)}
     if truncated_too:
         metrics["profiles_truncated_bed"] = compare_profiles(case, shown, truncated=True)
     metrics["max_error_over_A"] = max((r["max_error_over_A"] for r in metrics["profiles"]), default=math.nan)
+    if second_order:
+        metrics["max_diff_second_order"] = max_diff_second_order(metrics["profiles"])
     if shown.times:
-        plot_profiles(case, shown, out / "profiles.png", truncated_too=truncated_too, title=name)
+        plot_profiles(case, shown, out / "profiles.png", truncated_too=truncated_too,
+                      second_order=second_order, title=name)
     gauge_rows, t_lin, lin = compare_gauges(case, m)
     metrics["gauges"] = gauge_rows
     if gauge_rows:
@@ -573,6 +649,9 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
                         gauges=m.gauges)
         metrics["oscillation"] = oscillation_analysis(case, late)
         plot_spectra(case, metrics["oscillation"], out / "spectra.png", title=name)
-    (out / "table.md").write_text(f"### {name}\n\n" + profile_table(metrics["profiles"]))
+    table = f"### {name}\n\n" + profile_table(metrics["profiles"])
+    if second_order:
+        table += "\nAgainst second-order theory (the paper's Table 2):\n\n" + second_order_table(metrics["profiles"])
+    (out / "table.md").write_text(table)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
     return metrics

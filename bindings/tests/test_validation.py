@@ -1,4 +1,4 @@
-"""Coarse versions of validation studies 1, 3 and 4 (python -m mpe studies
+"""Coarse versions of validation studies 1 to 4 (python -m mpe studies
 --coarse), with tolerances that fail when the physics breaks. How each was
 chosen is stated next to it; the full studies are docs/validation.md."""
 import json
@@ -39,6 +39,47 @@ def test_small_gaussian_follows_linear_theory(out):
     saved = json.loads((out / "small_h30" / "metrics.json").read_text())
     assert saved["max_error_over_A"] == pytest.approx(fine["max_error_over_A"])
     assert "| h/20 |" in table and "Observed order" in table
+
+
+@pytest.fixture(scope="module")
+def paper_gaussian(out):
+    """Study 2 at the coarse level: cases/gaussian_michele_coarse.toml (h/10)
+    through validate with second-order theory; one run of seconds, shared."""
+    return studies.study_paper_gaussian(SOURCE, out, "coarse", progress=False)
+
+
+def test_paper_gaussian_against_second_order_theory(paper_gaussian, out):
+    m, table = paper_gaussian
+    rows = m["profiles"]
+    assert [r["T"] for r in rows] == pytest.approx(studies.MICHELE_T, abs=0.01)
+    for r in rows:
+        assert all(math.isfinite(r[f"{w}_{k}"]) for w in ("crest", "trough")
+                   for k in ("mpe", "second_order", "diff_second_order"))
+        # A/h = 0.225: the second-order crest stands above the linear one
+        # (by 0.004-0.007 h at these times).
+        assert r["crest_second_order"] > r["crest_linear"], r
+        # Differences are MPE minus theory, in h; the linear ones as before.
+        for w in ("crest", "trough"):
+            assert r[f"{w}_diff_second_order"] == pytest.approx(r[f"{w}_mpe"] - r[f"{w}_second_order"])
+            assert r[f"{w}_diff"] == pytest.approx(r[f"{w}_mpe"] - r[f"{w}_linear"])
+    assert m["max_diff_second_order"] == pytest.approx(
+        max(max(abs(r["crest_diff_second_order"]), abs(r["trough_diff_second_order"])) for r in rows))
+    saved = json.loads((out / "paper_gaussian" / "metrics.json").read_text())
+    assert saved["profiles"][-1]["trough_second_order"] == pytest.approx(rows[-1]["trough_second_order"])
+    written = (out / "paper_gaussian" / "table.md").read_text()
+    for text in (written, table):   # the linear table, then the Table 2 form: a row per T in each
+        assert "2nd order" in text and text.count("| 6.30 |") == 2
+    assert f"≤ {studies.MICHELE_TARGET:g} h" in table
+
+
+def test_paper_gaussian_docs_section_has_table_2(paper_gaussian, out, tmp_path):
+    # run_studies on the fixture's measurements (reuse), then the page.
+    studies.run_studies(SOURCE, out, only=["paper_gaussian"], level="coarse", reuse=True)
+    page = studies.write_docs(out, tmp_path / "docs").read_text()
+    section = page.split("## 2. ")[1].split("\n## ")[0]
+    assert "Table 2" in section and f"≤ {studies.MICHELE_TARGET:g} h" in section
+    assert section.count("| 4.20 |") == 2
+    assert (tmp_path / "docs" / "validation" / "paper_gaussian_profiles.png").stat().st_size > 10_000
 
 
 def test_lee_leading_crest_travels_at_the_kdv_speed(out):
