@@ -110,7 +110,7 @@ py::array view(const std::vector<Vec2>& v, py::handle owner) {
 // does it, so a scripted run records the series gauges.csv would hold.
 struct Simulation {
   explicit Simulation(const Case& c)
-      : solver(c), gauges(make_gauges(c, solver.particles())), cadence{c.gauge_interval} {
+      : solver(c), gauges(make_gauges(c)), cadence{c.gauge_interval} {
     sample();
   }
   void step() {
@@ -170,6 +170,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("dt", &Case::dt)
       .def_readwrite("courant", &Case::courant)
       .def_readwrite("skin_over_l0", &Case::skin_over_l0)
+      .def_readwrite("lattice", &Case::lattice)
       .def_readwrite("start", &Case::start)
       .def_readwrite("settle_time", &Case::settle_time)
       .def_readwrite("t_end", &Case::t_end)

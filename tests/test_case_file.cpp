@@ -198,7 +198,8 @@ TEST_CASE("case file: defaults are filled", "[case]") {
   CHECK(c.sound_speed_factor == d.sound_speed_factor);
   CHECK(c.re_over_l0 == 3.1);
   CHECK(c.start == "hydrostatic");
-  CHECK(c.settle_time == 0.0);
+  CHECK(c.settle_time < 0);  // auto: 10 h / c
+  CHECK(c.lattice == "staggered");
   REQUIRE(c.walls.size() == 3);
   CHECK(c.walls[1].y1 == Approx(0.08));  // wall_height defaults to 2 depth
   CHECK(c.walls[1].x1 == 0.0);           // x0 defaults to 0

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <set>
+#include <string>
 
 #include "mpe/case.hpp"
 #include "mpe/solver.hpp"
@@ -10,20 +11,23 @@
 using namespace mpe;
 
 namespace {
-Case tank(double re_over_l0 = 3.1) {
+Case tank(double re_over_l0 = 3.1, const char* lattice = "staggered") {
   Case c;
+  c.lattice = lattice;
   c.depth = 0.04;
   c.l0 = 0.002;
   c.re_over_l0 = re_over_l0;
   c.start = "lattice";
+  c.settle_time = 0;  // the initial lattice itself
   c.add_tank(0.0, 0.1, 0.06);
   return c;
 }
 }  // namespace
 
 TEST_CASE("wall particles have full support on the initial lattice", "[scene]") {
+  for (const char* lattice : {"staggered", "square"})
   for (double re : {3.1, 4.0}) {
-    Solver s(tank(re));
+    Solver s(tank(re, lattice));
     const auto& p = s.particles();
     const double n0 = s.lattice().n0;
     int checked = 0;
@@ -35,12 +39,14 @@ TEST_CASE("wall particles have full support on the initial lattice", "[scene]") 
       ++checked;
     }
     CHECK(checked > 100);
-    // 2 dummy layers at r_e = 3.1 l0, 3 at 4.0 l0 (method.md §8): count the bed's rows.
+    // 2 dummy layers at r_e = 3.1 l0, 3 at 4.0 l0 (method.md §8), one more on
+    // the staggered lattice (its shifted rows): count the bed's rows.
     std::set<long> rows;
     for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.kind[i] == Kind::dummy && std::abs(p.position[i].x() - 0.051) < 1e-9)
+      if (p.kind[i] == Kind::dummy && std::abs(p.position[i].x() - 0.0515) < 0.0006)
         rows.insert(std::lround(p.position[i].y() / 0.002 - 0.5));
-    CHECK(rows.size() == (re == 3.1 ? 2u : 3u));
+    const bool staggered = std::string(lattice) == "staggered";
+    CHECK(rows.size() == (re == 3.1 ? 2u : 3u) + (staggered ? 1u : 0u));
   }
 }
 

@@ -174,7 +174,9 @@ def case_x_range(case):
 
 def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured:
     """Run `case` to its end with a Simulation, measuring the surface profile
-    at x (default: the water's extent every l0/2) at each of `times` (s)."""
+    eta(x) above the still-water level h (the gauges' rule, NaN where it
+    cannot read) at x (default: the water's extent every l0/2) at each of
+    `times` (s)."""
     if threads:
         _core.set_threads(int(threads))
     x0, x1 = case_x_range(case)
@@ -183,10 +185,10 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     x = np.asarray(x, float)
     start = _time.perf_counter()
     sim = _core.Simulation(case)
-    setup = _time.perf_counter() - start  # scene, pre-compression and settling
-    level0 = sim.surface_levels(x)
-    # Where nothing reads at t = 0 (over a body's crest), the median level.
-    level0 = np.where(np.isnan(level0), np.nanmedian(level0), level0)
+    setup = _time.perf_counter() - start  # scene, fill and relaxation
+    # eta from the still-water level h, as the gauges read it: a surface
+    # particle stands for the water up to l0/2 above its centre.
+    level0 = case.depth - 0.5 * case.l0
     bar = ProgressBar() if (progress or (progress is None and ProgressBar.wanted())) else None
     out = Measured(x=x)
     targets = sorted(float(t) for t in times if 0 <= t <= case.t_end)

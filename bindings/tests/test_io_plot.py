@@ -85,7 +85,8 @@ def test_run_arrays_equal_what_the_vtk_files_hold(bump_run):
 def test_gauge_series_api():
     sim = mpe.Simulation(bump_case())
     assert len(sim.gauges) == 1 and sim.gauges.t[0] == 0.0  # the reference sample
-    assert np.all(sim.gauges.elevations[0] == 0.0)
+    # eta from h: the filled, relaxed start reads h within a small part of l0
+    assert np.all(np.abs(sim.gauges.elevations[0]) < 0.1 * 0.004)
     sim.advance(0.01)
     series = sim.gauges
     assert len(series) == sim.steps + 1

@@ -16,8 +16,9 @@
 //   depth = 0.04                  # still-water depth h (m), required, (0, 1e4]
 //   l0 = 0.002                    # particle spacing (m), required, (0, depth/4]
 //   re_over_l0 = 3.1              # r_e / l0, [2, 5]
+//   lattice = "staggered"         # "staggered" | "square"
 //   start = "hydrostatic"         # "hydrostatic" | "lattice"
-//   settle_time = 0.0             # s of damped settling before t = 0, [0, 100]
+//   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 10 h / c
 //
 //   [scene.tank]                  # optional: bed, two end walls and the water
 //   x0 = 0.0                      # m, [-1e4, 1e4], default 0
@@ -264,14 +265,18 @@ void read_physics(const toml::table& t, Case& c) {
 }
 
 void read_scene(const toml::table& t, Case& c) {
-  Params p = fixed_section(t, "scene", {"depth", "l0", "re_over_l0", "start", "settle_time"},
+  Params p = fixed_section(t, "scene", {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time"},
                            {"tank", "fluid", "wall"});
   c.depth = ranged(p, "depth", std::nullopt, 0, kBig, true, false);
   // At least four particles over the depth, or there is no interior at all.
   c.l0 = ranged(p, "l0", std::nullopt, 0, c.depth / 4, true, false);
   c.re_over_l0 = p.number("re_over_l0", c.re_over_l0, 2.0, 5.0);
+  c.lattice = p.text("lattice", c.lattice, {"staggered", "square"});
   c.start = p.text("start", c.start, {"hydrostatic", "lattice"});
-  c.settle_time = p.number("settle_time", c.settle_time, 0, 100);
+  if (p.has("settle_time") && std::holds_alternative<std::string>(p.values().at("settle_time")))
+    p.text("settle_time", "auto", {"auto"});  // the default, said aloud
+  else
+    c.settle_time = p.number("settle_time", c.settle_time, 0, 100);
   p.check_all_used();
 
   const toml::table& tank = sub_table(t, "scene", "tank");

@@ -1,6 +1,5 @@
 #include "mpe/gauge.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -33,26 +32,12 @@ std::optional<double> WaveGauge::level(const Particles& p) const {
   return left_y + s * (right_y - left_y);
 }
 
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-}  // namespace
-
-std::vector<WaveGauge> make_gauges(const Case& c, const Particles& p) {
+std::vector<WaveGauge> make_gauges(const Case& c) {
   std::vector<WaveGauge> gauges;
-  std::vector<std::optional<double>> level0;
-  std::vector<double> readable;
   for (const GaugeSpec& g : c.gauges) {
     gauges.emplace_back(g.name, g.x, c.l0);
-    level0.push_back(gauges.back().level(p));
-    if (level0.back()) readable.push_back(*level0.back());
+    gauges.back().set_reference(c.depth - 0.5 * c.l0);
   }
-  const double fallback = readable.empty() ? c.depth : median(readable);
-  for (std::size_t i = 0; i < gauges.size(); ++i)
-    gauges[i].set_reference(level0[i] ? *level0[i] : fallback);
   return gauges;
 }
 

@@ -15,16 +15,17 @@ void Kernel::tabulate() {
   inv_step_ = 1.0 / step;
 }
 
-Lattice lattice_constants(const Kernel& kernel, double l0) {
+Lattice lattice_constants(const Kernel& kernel, double l0, bool staggered) {
   Lattice L;
   L.l0 = l0;
+  L.staggered = staggered;
   const int m = static_cast<int>(std::ceil(kernel.re() / l0)) + 1;
   double sum_w = 0, sum_r2w = 0, sum_rw = 0;
   for (int i = -m; i <= m; ++i)
     for (int j = -m; j <= m; ++j) {
       if (i == 0 && j == 0) continue;
-      const double r = l0 * std::hypot(i, j);
-      if (r >= kernel.re()) continue;
+      const double r = l0 * std::hypot(i + (staggered && (j & 1) ? 0.5 : 0.0), j);
+      if (r >= kernel.re() || r == 0) continue;
       const double w = kernel.w(r);
       sum_w += w;
       sum_r2w += r * r * w;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <mutex>
 
 #include "mpe/bed_shape.hpp"
 #include "mpe/operators.hpp"
@@ -22,7 +23,9 @@ std::string fmt(double x) { return to_string(Params::Value(x)); }
 
 Solver::~Solver() = default;
 
-Solver::Solver(const Case& c) : case_(c) {
+Solver::Solver(const Case& c) : Solver(c, false) {}
+
+Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   if (!(c.l0 > 0)) throw CaseError("'scene.l0' must be > 0");
   if (!(c.depth > 0)) throw CaseError("'scene.depth' must be > 0");
   if (c.fluid.empty()) throw CaseError("the scene has no fluid region ('scene.fluid' or 'scene.tank')");
@@ -36,7 +39,9 @@ Solver::Solver(const Case& c) : case_(c) {
                     " is out of range [5, 100] (method.md §3 needs k_c >= 5)");
   if (c.start != "hydrostatic" && c.start != "lattice")
     throw CaseError("'scene.start' = \"" + c.start + "\" is not one of: hydrostatic, lattice");
-  if (!(c.settle_time >= 0)) throw CaseError("'scene.settle_time' must be >= 0");
+  if (!std::isfinite(c.settle_time)) throw CaseError("'scene.settle_time' must be a number (< 0: auto)");
+  if (c.lattice != "staggered" && c.lattice != "square")
+    throw CaseError("'scene.lattice' = \"" + c.lattice + "\" is not one of: staggered, square");
   if (!(c.skin_over_l0 >= 0 && c.skin_over_l0 <= 2))
     throw CaseError("'neighbours.skin' = " + fmt(c.skin_over_l0) + " is out of range [0, 2] (in l0)");
 
@@ -85,9 +90,11 @@ Solver::Solver(const Case& c) : case_(c) {
                                                                 c.free_surface.params, context_);
   for (const auto& s : c.stabilisers)
     stabilisers_.push_back(Registry<Stabiliser>::instance().create(s.type, s.params, context_));
-  lattice_ = lattice_constants(*kernel_, c.l0);
+  lattice_ = lattice_constants(*kernel_, c.l0, c.lattice == "staggered");
   kernel_->tabulate();
   radius_ = context_.re + c.skin_over_l0 * c.l0;
+  settle_time_ = c.settle_time >= 0 ? c.settle_time : 10 * c.depth / context_.sound_speed;
+  if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating) surface_offset_ = surface_offset(*this);
 
   build_scene();
 
@@ -106,7 +113,6 @@ Solver::Solver(const Case& c) : case_(c) {
       if (evolver_) throw CaseError("only one stabiliser may evolve the number density");
       evolver_ = s.get();
     }
-  if (c.start == "hydrostatic") precompress();
   r_star_ = particles_.position;  // fixed walls keep these for good
   if (evolver_) {
     // The evolved number density starts from the state the start describes:
@@ -117,7 +123,7 @@ Solver::Solver(const Case& c) : case_(c) {
             lattice_.n0 / case_.rho *
             density_from_pressure(particles_.pressure[i], case_.rho, context_.sound_speed, case_.gamma);
   }
-  if (c.settle_time > 0) settle(c.settle_time);
+  if (settle_time_ > 0) settle(settle_time_);
   // The state at t = 0: number density, pressure and surface flags of the start.
   r_star_ = particles_.position;
   update_neighbours(particles_.position);
@@ -130,7 +136,9 @@ Solver::Solver(const Case& c) : case_(c) {
 void Solver::build_scene() {
   const double l0 = case_.l0;
   const int pressure_layers = boundary_->pressure_layers();
-  const int layers = pressure_layers + boundary_->dummy_layers();
+  // A staggered wall's shifted rows reach half a spacing less far out: one
+  // more layer keeps every wall particle's support full.
+  const int layers = pressure_layers + boundary_->dummy_layers() + (lattice_.staggered ? 1 : 0);
   // Lattice nodes at ((i + 1/2) l0, (j + 1/2) l0); a rectangle holds the nodes
   // whose centre lies strictly inside it, from node lo(x0) to node hi(x1).
   auto lo = [l0](double v) { return static_cast<long>(std::floor(v / l0 - 0.5)) + 1; };
@@ -214,7 +222,7 @@ void Solver::build_scene() {
     for (long i = 0; i < nx; ++i)
       for (long j = 0; j < ny; ++j) {
         const int d = depth[i * ny + j];
-        const Vec2 p((i + i0 + 0.5) * l0, (j + j0 + 0.5) * l0);
+        const Vec2 p((i + i0 + 0.5 + (lattice_.staggered && ((j + j0) & 1) ? 0.5 : 0.0)) * l0, (j + j0 + 0.5) * l0);
         if (d == 0 || taken[i * ny + j] || p.y() > 0 || p.x() <= water_x0 || p.x() >= water_x1 ||
             p.x() < xc + x_min - w || p.x() > xc + x_max + w)
           continue;
@@ -272,86 +280,131 @@ void Solver::build_scene() {
     for (long i = std::max(i0, lo(r.x0)); i <= std::min(i1, hi(r.x1)); ++i)
       for (long j = std::max(j0, lo(r.y0)); j <= std::min(j1, hi(r.y1)); ++j)
         if (covers(r, i, j) && !solid[(i - i0) * ny + (j - j0)]) is_fluid[(i - i0) * ny + (j - j0)] = 1;
-  // Over a deforming bed raised by f, a column drops whole rows from the
-  // bottom and the rest moves by the remainder, so that it starts on the bed.
-  // The rows to drop are rounded with the error carried from column to
-  // column: the water missing or in excess then alternates at the column
-  // scale, where settling evens it out in a few steps, and adds up to less
-  // than one particle over the bump (rounding each column alone would leave
-  // a mound or a dip as wide as the bump).
-  auto bed_rise = [&](double x) {
-    double f = 0;
-    for (std::size_t b = 0; b < shapes_.size(); ++b)
-      if (deforming_[b]) f += shapes_[b]->surface(x - case_.bodies[b].x_center);
-    return f;
+  // Where the water of a run that starts on the bed begins: on a deforming
+  // bed's surface, or on top of a rigid body.
+  auto floor_at = [&](double x, double y_lo) {
+    if (std::abs(y_lo) > 1e-9 * l0) return y_lo;
+    double y = y_lo;
+    for (std::size_t b = 0; b < shapes_.size(); ++b) {
+      const double s = x - case_.bodies[b].x_center;
+      y = deforming_[b] ? y + shapes_[b]->surface(s) : std::max(y, shapes_[b]->height(s));
+    }
+    return y;
   };
-  double carry = 0;  // m of water height still to remove
+  // Each column's runs of fluid nodes, refilled from their floor to their top
+  // with whole rows that fit exactly (fill_column): the free surface starts
+  // at the top of the fluid regions, y = h in a tank, over bodies too.
+  std::vector<Cell> cells;
   for (long i = 0; i < nx; ++i) {
-    const double x = (i + i0 + 0.5) * l0, f = bed_rise(x);
-    const long drop = std::max(0L, std::lround((f + carry) / l0));
-    carry = f > 0 ? f + carry - drop * l0 : 0.0;
-    long row = 0;  // fluid rows of this column from the bottom
-    for (long j = 0; j < ny; ++j)
-      if (is_fluid[i * ny + j]) {
-        if (row++ < drop) continue;
-        const Vec2 p(x, (j + j0 + 0.5) * l0 + f - drop * l0);
-        if (!near_body(p)) particles_.add(p, Kind::fluid);
+    const double x = (i + i0 + 0.5) * l0;
+    for (long j = 0; j < ny; ++j) {
+      if (!is_fluid[i * ny + j]) continue;
+      long top = j;
+      while (top + 1 < ny && is_fluid[i * ny + top + 1]) ++top;
+      fill_column(floor_at(x, (j + j0) * l0), (top + j0 + 1) * l0 + surface_offset_, cells);
+      for (const Cell& cell : cells) {
+        // Rows counted from the top, as they line up across columns.
+        const bool odd = lattice_.staggered && ((top + j0 - cell.row) & 1);
+        const Vec2 p(x + (odd ? 0.5 * l0 : 0.0), cell.y);
+        if (near_body(p)) continue;
+        particles_.add(p, Kind::fluid, -1, cell.volume);
+        particles_.pressure.back() = cell.pressure;
       }
+      j = top;
+    }
   }
   for (long i = 0; i < nx; ++i)
     for (long j = 0; j < ny; ++j) {
       const int d = depth[i * ny + j];
       if (d == 0 || taken[i * ny + j]) continue;
-      particles_.add(Vec2((i + i0 + 0.5) * l0, (j + j0 + 0.5) * l0),
-                     d <= pressure_layers ? Kind::wall : Kind::dummy);
+      const bool odd = lattice_.staggered && ((j + j0) & 1);
+      particles_.add(Vec2((i + i0 + 0.5 + (odd ? 0.5 : 0.0)) * l0, (j + j0 + 0.5) * l0),
+                     d <= pressure_layers ? Kind::wall : Kind::dummy, -1, l0 * l0);
     }
   body_origin_.assign(particles_.size(), Vec2::Zero());
   for (std::size_t m = 0; m < body_points.size(); ++m) {
-    particles_.add(body_points[m], body_kinds[m], body_index[m]);
+    particles_.add(body_points[m], body_kinds[m], body_index[m], l0 * l0);
     body_origin_.push_back(body_rest[m]);
   }
   if (particles_.count(Kind::fluid) == 0) throw CaseError("the fluid regions hold no particle at this l0");
 }
 
-// Compress each water column to the hydrostatic state of the EOS (method.md §3):
-// row pressures follow from the weight of the rows above, row spacings from
-// n / n0 = (1 + gamma p / (rho c^2))^(1/gamma).
-void Solver::precompress() {
-  const double l0 = case_.l0, c = context_.sound_speed;
-  std::map<long, std::vector<std::size_t>> columns;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
-    if (particles_.kind[i] == Kind::fluid)
-      columns[std::lround(particles_.position[i].x() / l0 - 0.5)].push_back(i);
-  for (auto& [col, ids] : columns) {
-    std::sort(ids.begin(), ids.end(),
-              [&](std::size_t a, std::size_t b) { return particles_.position[a].y() < particles_.position[b].y(); });
-    // Split into contiguous runs (no gap over 1.5 l0); compress each run.
-    std::size_t start = 0;
-    while (start < ids.size()) {
-      std::size_t end = start + 1;
-      while (end < ids.size() &&
-             particles_.position[ids[end]].y() - particles_.position[ids[end - 1]].y() < 1.5 * l0)
-        ++end;
-      double y = particles_.position[ids[start]].y() - 0.5 * l0;  // cell bottom
-      for (std::size_t k = start; k < end; ++k) {
-        // Rows above, not counting this one: the surface row carries p = 0
-        // in the method (§6), and the column's equilibrium starts from there.
-        const double above = static_cast<double>(end - 1 - k);
-        const double p = case_.rho * case_.g * above * l0;
-        const double ratio = std::pow(1.0 + case_.gamma * p / (case_.rho * c * c), 1.0 / case_.gamma);
-        const double cell = l0 / ratio;
-        particles_.position[ids[k]].y() = y + 0.5 * cell;
-        particles_.pressure[ids[k]] = p;
-        y += cell;
+// A column of water from its floor y_lo (the bed, or a body on it) to its
+// free top y_hi, in hydrostatic equilibrium (method.md §3), filled with
+// whole rows that fit it exactly: particles of volume v l0^2, each row as
+// far from the next as makes the number-density sum of a lattice of such
+// rows (computed, not the continuum's) give the EOS density of the row's
+// hydrostatic pressure. The row count is the nearest to the height and v
+// absorbs the rest, so no column stands proud of the surface or short of
+// it. (Rows aligned with the flat bed's and a lowest particle taking the
+// remainder, of volume v/2 to 3v/2, were tried: over a body they made ten
+// times the noise of this even spread.)
+void Solver::fill_column(double y_lo, double y_hi, std::vector<Cell>& cells) const {
+  const double l0 = case_.l0, height = y_hi - y_lo;
+  cells.clear();
+  if (height < 0.5 * l0) return;
+  const double c = context_.sound_speed;
+  const bool hydrostatic = case_.start == "hydrostatic", local = case_.momentum_density == "local";
+  const double g = hydrostatic ? case_.g : 0.0;
+  // Rows of particles of volume v l0^2, from the top down, until `rows`
+  // are laid or the column's height is used up; returns the height covered
+  // (or the fractional number of rows, for rows = LONG_MAX).
+  auto stack = [&](double v, long rows, bool keep) {
+    double y = 0, p_top = 0;
+    for (long k = 0; k < rows; ++k) {
+      double cell = l0, p = p_top;
+      for (int it = 0; it < 3; ++it) {
+        const double rho = local ? density_from_pressure(p, case_.rho, c, case_.gamma) : case_.rho;
+        p = p_top + 0.5 * rho * g * cell;
+        cell = l0 / row_compression(std::pow(1.0 + case_.gamma * p / (case_.rho * c * c), 1.0 / case_.gamma) / v);
       }
-      start = end;
+      if (keep) cells.push_back({y_hi - y - 0.5 * cell, v * l0 * l0, p, static_cast<int>(k)});
+      y += cell;
+      p_top = 2 * p - p_top;
+      if (rows == LONG_MAX && y >= height) return (k + 1) - (y - height) / cell;
     }
+    return y;
+  };
+  const long rows = std::max(1L, std::lround(stack(1.0, LONG_MAX, false)));
+  double v_lo = 0.5, v_hi = 2.0;
+  for (int it = 0; it < 60; ++it) {
+    const double v = 0.5 * (v_lo + v_hi);
+    (stack(v, rows, false) < height ? v_lo : v_hi) = v;
   }
+  stack(0.5 * (v_lo + v_hi), rows, true);
 }
 
-// Damped steps with the bodies held still, then the clock is reset.
+// The uniaxial compression s of a square lattice (rows l0 / s apart, columns
+// l0) whose number density is `ratio` n0: tabulated once from the kernel.
+double Solver::row_compression(double ratio) const {
+  if (compression_table_.empty()) {
+    const int m = static_cast<int>(std::ceil(2 * context_.re / case_.l0)) + 1;
+    for (int k = 0; k <= 2000; ++k) {
+      const double s = 0.6 + 0.6 * k / 2000.0;  // 0.6 .. 1.2
+      double n = 0;
+      for (int i = -m; i <= m; ++i)
+        for (int j = -m; j <= m; ++j)
+          if (i || j) n += kernel_->w(case_.l0 * std::hypot(i + (lattice_.staggered && (j & 1) ? 0.5 : 0.0), j / s));
+      compression_table_.emplace_back(n / lattice_.n0, s);
+    }
+  }
+  const auto& t = compression_table_;
+  if (ratio <= t.front().first) return t.front().second;
+  if (ratio >= t.back().first) return t.back().second;
+  const auto it = std::lower_bound(t.begin(), t.end(), std::make_pair(ratio, 0.0));
+  const auto& [n1, s1] = *it;
+  const auto& [n0, s0] = *(it - 1);
+  return s0 + (s1 - s0) * (ratio - n0) / (n1 - n0);
+}
+
+// Relaxation to the scheme's own equilibrium: steps with the bodies held
+// still and the fluid's velocity damped with time constant tau = 0.3 h / c,
+// about critical for the water column's slowest acoustic mode (its period is
+// 4 h / c), so the fill's small imbalances (at the bed, the walls and the
+// top rows, where the lattice sums are one-sided) die out in a few periods
+// without ringing; then the clock is reset and the velocities zeroed.
 void Solver::settle(double duration) {
-  const double tau = duration / 10;
+  const double tau = 0.3 * case_.depth / context_.sound_speed;
   const double keep = std::exp(-dt_ / tau);
   damping_ = true;
   while (time_ < duration) {
@@ -364,6 +417,61 @@ void Solver::settle(double duration) {
     if (particles_.kind[i] == Kind::fluid) particles_.velocity[i].setZero();
   time_ = 0;
   steps_ = 0;
+}
+
+// How far the top row of a column filled to y_hi sinks while it relaxes (m):
+// the top two rows carry p = 0 (the surface, and the clipped EOS one row
+// down), so they sit closer than the fill puts them. The same for every
+// column (it depends on the kernel, the lattice and the surface test, not on
+// g, h or c), so it is measured once on a small tank with the case's
+// numerics, and the fill adds it to every column's top: the relaxed surface
+// then lies at the fluid regions' top, y = h. Cached per process.
+double Solver::surface_offset(const Solver& s) {
+  const Case& c = s.case_;
+  const double l0 = c.l0, depth = std::min(c.depth, 16 * l0), width = 48 * l0;
+  Case cal = c;
+  cal.name = "surface offset";
+  cal.fluid.clear();
+  cal.walls.clear();
+  cal.bodies.clear();
+  cal.gauges.clear();
+  cal.depth = depth;
+  cal.add_tank(0.0, width, 2 * depth);
+  cal.sound_speed_factor = s.context_.sound_speed / std::sqrt(c.g * depth);  // the case's c and dt
+  cal.dt = s.dt_;
+  cal.settle_time = 0;
+  std::string key = c.kernel.type + "|" + c.boundary.type + "|" + c.free_surface.type + "|" + c.lattice + "|" +
+                    c.momentum_density;
+  for (const PluginSpec* spec : {&c.kernel, &c.boundary, &c.free_surface})
+    for (const auto& [k, v] : spec->params.values()) key += "|" + k + "=" + to_string(v);
+  for (const auto& st : c.stabilisers) {
+    key += "|" + st.type;
+    for (const auto& [k, v] : st.params.values()) key += "|" + k + "=" + to_string(v);
+  }
+  for (double v : {c.re_over_l0, depth / l0, cal.sound_speed_factor, c.gamma, c.courant, c.skin_over_l0,
+                   c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
+    key += "|" + fmt(v);
+  static std::mutex mutex;
+  static std::map<std::string, double> cache;  // offset / l0
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = cache.find(key); it != cache.end()) return it->second * l0;
+  }
+  Solver probe(cal, true);
+  auto top_row = [&] {  // mean height of the top row over the middle third
+    double sum = 0;
+    int count = 0;
+    const auto& p = probe.particles_;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.kind[i] == Kind::fluid && p.position[i].y() > depth - l0 && std::abs(p.position[i].x() - 0.5 * width) < width / 6)
+        sum += p.position[i].y(), ++count;
+    return sum / count;
+  };
+  probe.settle(10 * depth / probe.context_.sound_speed);
+  const double offset = depth - 0.5 * l0 - top_row();  // the relaxed top row's centre against h - l0 / 2
+  std::lock_guard<std::mutex> lock(mutex);
+  cache[key] = offset / l0;
+  return offset;
 }
 
 // ---------------------------------------------------------------------------
@@ -471,15 +579,18 @@ void Solver::pressure_at_predicted(bool evolve) {
   const Kernel& kernel = *kernel_;
   auto& p = particles_.pressure;
   auto& n_eos = particles_.number_density;
+  const auto& volume = particles_.volume;
+  const double inv_l0_2 = 1.0 / (case_.l0 * case_.l0);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
+    // Each neighbour counts with its volume in l0^2 (1 on the lattice).
     double sum = 0;
     for (int j : neighbours_.of(i)) {
       const double d2 = (r_star_[j] - r_star_[i]).squaredNorm();
-      if (d2 < re2) sum += kernel.w2(d2);
+      if (d2 < re2) sum += volume[j] * kernel.w2(d2);
     }
-    n_star_[i] = sum;
-    if (!evolver_ || particles_.kind[i] != Kind::fluid) n_eos[i] = sum;
+    n_star_[i] = sum * inv_l0_2;
+    if (!evolver_ || particles_.kind[i] != Kind::fluid) n_eos[i] = n_star_[i];
   }
   const Configuration conf{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_};
   if (evolver_ && evolve) evolver_->evolve_number_density(conf, v_star_, dt_, n_eos);
@@ -496,6 +607,7 @@ void Solver::pressure_at_predicted(bool evolve) {
       // surface brings back whatever compression it drifted to there.
       if (evolver_ && particles_.kind[i] == Kind::fluid) n_eos[i] = std::min(n_eos[i], lattice_.n0);
     }
+  for (const auto& s : stabilisers_) s->add_pressure(conf, v_star_, p);
   boundary_->wall_pressure(conf, Vec2(0.0, -case_.g), case_.rho, p);
 }
 

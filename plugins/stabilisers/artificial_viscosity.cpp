@@ -17,8 +17,8 @@ namespace {
 class ArtificialViscosity final : public Stabiliser {
  public:
   enum class Walls { fixed, slip, noslip };
-  ArtificialViscosity(double alpha, bool all_pairs, Walls walls, double c)
-      : alpha_(alpha), all_pairs_(all_pairs), walls_(walls), c_(c) {}
+  ArtificialViscosity(double alpha, bool all_pairs, Walls walls, bool reconstruct, double c)
+      : alpha_(alpha), all_pairs_(all_pairs), walls_(walls), reconstruct_(reconstruct), c_(c) {}
 
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,
                         std::span<Vec2> accel) const override {
@@ -27,6 +27,7 @@ class ArtificialViscosity final : public Stabiliser {
     const double eps = 0.01 * re * re;
     const double k = alpha_ * c_ * re / conf.lattice.n0;
     const auto& r = conf.position;
+    if (reconstruct_) velocity_gradients(conf, v);
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (conf.kind[i] != Kind::fluid) continue;
@@ -38,7 +39,9 @@ class ArtificialViscosity final : public Stabiliser {
         const Vec2 rji = r[j] - r[i];
         const double d2 = rji.squaredNorm();
         if (d2 >= re * re) continue;
-        const double vr = (v[j] - v[i]).dot(rji);
+        Vec2 vji = v[j] - v[i];
+        if (reconstruct_) vji -= (conf.kind[j] == Kind::fluid ? 0.5 * (grad_[i] + grad_[j]) : grad_[i]) * rji;
+        const double vr = vji.dot(rji);
         if (vr >= 0 && !all_pairs_) continue;
         sum += vr / (d2 + eps) / d2 * conf.kernel.w2(d2) * rji;
       }
@@ -47,10 +50,44 @@ class ArtificialViscosity final : public Stabiliser {
   }
 
  private:
+  // Velocity gradient of each fluid particle from its fluid neighbours, with
+  // the correction matrix (exact for a linear field; zero where D is singular).
+  void velocity_gradients(const Configuration& conf, std::span<const Vec2> v) const {
+    const long n = static_cast<long>(conf.position.size());
+    const double re2 = conf.kernel.re() * conf.kernel.re();
+    const auto& r = conf.position;
+    grad_.resize(n);
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      grad_[i].setZero();
+      if (conf.kind[i] != Kind::fluid) continue;
+      Mat2 G = Mat2::Zero(), D = Mat2::Zero();
+      int count = 0;
+      for (int j : conf.neighbours.of(i)) {
+        if (conf.kind[j] != Kind::fluid) continue;
+        const Vec2 rji = r[j] - r[i];
+        const double d2 = rji.squaredNorm();
+        if (d2 >= re2) continue;
+        const double w = conf.kernel.w2(d2) / d2;
+        G += w * (v[j] - v[i]) * rji.transpose();
+        D += w * rji * rji.transpose();
+        ++count;
+      }
+      const double scale = 2.0 / conf.lattice.n0;
+      const double det = D(0, 0) * D(1, 1) - D(0, 1) * D(1, 0);
+      if (count < 4 || scale * scale * det < 0.01) continue;
+      Mat2 inv;
+      inv << D(1, 1), -D(0, 1), -D(1, 0), D(0, 0);
+      grad_[i] = G * inv / det;
+    }
+  }
+
   double alpha_;
   bool all_pairs_;
   Walls walls_;
+  bool reconstruct_;
   double c_;
+  mutable std::vector<Mat2> grad_;  // scratch, sized on the first step
 };
 
 }  // namespace
@@ -61,7 +98,9 @@ MPE_PLUGIN(Stabiliser, artificial_viscosity, "pairwise artificial viscosity in t
             {"pairs", "\"approaching\"", "\"approaching\" (Monaghan's switch) or \"all\""},
             {"walls", "\"fixed\"",
              "\"fixed\" (walls at rest take part, moving beds not), \"slip\" (fluid pairs only) or "
-             "\"noslip\" (every solid particle)"}},
+             "\"noslip\" (every solid particle)"},
+            {"reconstruction", "\"none\"",
+             "\"linear\": act on v_ji minus its linear part from the velocity gradient (noise, not waves)"}},
            [](const mpe::Params& p, const mpe::PluginContext& c) {
              using AV = mpe::ArtificialViscosity;
              const std::string walls = p.text("walls", "fixed", {"fixed", "slip", "noslip"});
@@ -69,5 +108,5 @@ MPE_PLUGIN(Stabiliser, artificial_viscosity, "pairwise artificial viscosity in t
                  p.number("alpha", 0.1, 0.0, 1.0),
                  p.text("pairs", "approaching", {"approaching", "all"}) == "all",
                  walls == "fixed" ? AV::Walls::fixed : walls == "slip" ? AV::Walls::slip : AV::Walls::noslip,
-                 c.sound_speed);
+                 p.text("reconstruction", "none", {"none", "linear"}) == "linear", c.sound_speed);
            })

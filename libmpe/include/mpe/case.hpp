@@ -75,8 +75,15 @@ struct Case {
   double dt = 0;                   // s; 0 chooses it from the Courant limits
   double courant = 0.3;            // c dt / l0 when dt is chosen
   double skin_over_l0 = 0.4;       // neighbour-list skin s / l0 (0: rebuild every step)
-  std::string start = "hydrostatic";  // "hydrostatic" (pre-compressed) or "lattice"
-  double settle_time = 0;          // s of damped settling before t = 0
+  // "staggered": every other row shifted by l0 / 2, the packing this scheme
+  // keeps at rest (a square lattice rearranges into it, making noise);
+  // "square": the plain lattice of method.md §1.
+  std::string lattice = "staggered";
+  // "hydrostatic": each water column filled to its top with rows compressed
+  // to the EOS's hydrostatic state (the fill); "lattice": uncompressed rows.
+  std::string start = "hydrostatic";
+  // s of damped relaxation (bodies held still) before t = 0; < 0: 10 h / c.
+  double settle_time = -1;
 
   // time and output
   double t_end = 1.0;              // s

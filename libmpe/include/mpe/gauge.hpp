@@ -16,7 +16,7 @@ class WaveGauge {
   WaveGauge(std::string name, double x, double l0) : name_(std::move(name)), x_(x), l0_(l0) {}
   // Surface height y (m) at x_g, or nothing.
   std::optional<double> level(const Particles& p) const;
-  // Sets the settled level from which elevation is measured.
+  // Sets the height y (of particle centres) at which eta = 0.
   void set_reference(double y) { reference_ = y; }
   double reference() const { return reference_; }
   // eta = level - reference (m), or nothing.
@@ -33,10 +33,12 @@ class WaveGauge {
   double x_, l0_, reference_ = 0;
 };
 
-// The case's gauges, each referenced to the level it reads in `p` (the
-// settled start). A gauge that cannot read then borrows the median of the
-// others, else the still-water depth.
-std::vector<WaveGauge> make_gauges(const Case& c, const Particles& p);
+// The case's gauges, reporting eta from the still-water level h: a surface
+// particle stands for the water up to half a spacing above its centre (as
+// the bed's top row lies half a spacing below y = 0), so eta = y + l0/2 - h
+// with y the interpolated height of the surface particles' centres. The
+// start is filled and relaxed so that y = h - l0/2 at rest.
+std::vector<WaveGauge> make_gauges(const Case& c);
 
 // Event times on a grid k * interval (s): due once time has reached the next
 // multiple; several multiples crossed in one step give one event. An

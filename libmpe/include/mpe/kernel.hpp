@@ -43,8 +43,11 @@ struct Lattice {
   double n0 = 0;      // sum w
   double lambda = 0;  // sum r^2 w / sum w (m^2)
   double m0 = 0;      // sum r w (m), for the surface test
+  bool staggered = false;
 };
 
-Lattice lattice_constants(const Kernel& kernel, double l0);
+// staggered: every other row shifted by l0 / 2 (each particle sits in the
+// hollow between two of the row below).
+Lattice lattice_constants(const Kernel& kernel, double l0, bool staggered = false);
 
 }  // namespace mpe

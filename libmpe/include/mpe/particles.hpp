@@ -34,9 +34,13 @@ struct Particles {
   std::vector<Kind> kind;
   std::vector<std::uint8_t> free_surface;  // 1 on the free surface
   std::vector<int> body;                   // index of the MSD body it moves with, or -1
+  // Volume (m^2 per unit width) at zero pressure: l0^2 on the lattice; a
+  // fluid column fitted to its depth has slightly larger or smaller ones.
+  // Each neighbour counts in the number density with volume / l0^2.
+  std::vector<double> volume;
 
   std::size_t size() const { return position.size(); }
-  void add(const Vec2& r, Kind k, int body_index = -1) {
+  void add(const Vec2& r, Kind k, int body_index = -1, double v = 0.0) {
     position.push_back(r);
     velocity.push_back(Vec2::Zero());
     pressure.push_back(0.0);
@@ -44,6 +48,7 @@ struct Particles {
     kind.push_back(k);
     free_surface.push_back(0);
     body.push_back(body_index);
+    volume.push_back(v);
   }
   std::size_t count(Kind k) const {
     std::size_t c = 0;

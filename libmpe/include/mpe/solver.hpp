@@ -1,6 +1,7 @@
 #pragma once
 // The MPE time step (method.md §7) on a scene built from a Case.
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "mpe/boundary.hpp"
@@ -43,10 +44,22 @@ class Solver {
   // The time-step limits of method.md §7 for this case (s): the smallest of
   // l0 / c, 0.25 l0 / v_c and 1e-3.
   double dt_limit() const { return dt_limit_; }
+  // Seconds of relaxation before t = 0 (scene.settle_time resolved).
+  double settle_time() const { return settle_time_; }
+  // What the fill added to each column's top so that the relaxed surface is
+  // at the fluid regions' top (m); 0 for the lattice start.
+  double surface_offset() const { return surface_offset_; }
 
  private:
+  Solver(const Case& c, bool calibrating);
+  static double surface_offset(const Solver& s);
   void build_scene();
-  void precompress();
+  struct Cell {
+    double y, volume, pressure;  // centre (m), m^2, Pa
+    int row;                             // from the top of the column
+  };
+  void fill_column(double y_lo, double y_hi, std::vector<Cell>& cells) const;
+  double row_compression(double ratio) const;
   void settle(double duration);
   void update_neighbours(std::span<const Vec2> positions);
   void move_bodies(double t_new);
@@ -73,8 +86,10 @@ class Solver {
   std::vector<double> n_star_;
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
   NeighbourList neighbours_;
+  mutable std::vector<std::pair<double, double>> compression_table_;  // (n / n0, s) of row_compression
   double radius_ = 0;  // list radius r_e + skin
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
+  double settle_time_ = 0, surface_offset_ = 0;
   long steps_ = 0, builds_ = 0;
   bool damping_ = false;  // settling phase
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any

@@ -27,6 +27,11 @@ class Stabiliser {
   // value of the previous step, the configuration is r* with velocity v*.
   // Otherwise the EOS uses the summation n* of method.md §1.
   virtual bool evolves_number_density() const { return false; }
+  // Step 3, after the EOS and the surface test, at r* with velocity v*: add
+  // to the pressure of fluid particles (Pa) a viscous pressure that the
+  // corrector's gradient then applies.
+  virtual void add_pressure(const Configuration&, std::span<const Vec2> /*v_star*/,
+                            std::span<double> /*pressure*/) const {}
   virtual void evolve_number_density(const Configuration&, std::span<const Vec2> /*v_star*/,
                                      double /*dt*/, std::span<double> /*n*/) const {}
 };
