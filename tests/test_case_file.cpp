@@ -209,8 +209,10 @@ TEST_CASE("case file: defaults are filled", "[case]") {
   CHECK(c.skin_over_l0 == 0.4);
   CHECK(c.boundary.type == "extrapolated");
   CHECK(c.free_surface.type == "two_criterion");
-  REQUIRE(c.stabilisers.size() == 1);
-  CHECK(c.stabilisers[0].type == "artificial_viscosity");
+  REQUIRE(c.stabilisers.size() == 2);
+  CHECK(c.stabilisers[0].type == "filtered_viscosity");
+  CHECK(c.stabilisers[1].type == "artificial_viscosity");
+  CHECK(std::get<double>(c.stabilisers[1].params.values().at("alpha")) == 0.02);
   CHECK(c.dt == 0.0);
   CHECK(c.courant == 0.3);
   CHECK(c.output_interval == 0.05);
@@ -221,11 +223,11 @@ TEST_CASE("case file: defaults are filled", "[case]") {
 }
 
 TEST_CASE("case file: a single [stabiliser] table and an empty list", "[case]") {
-  auto c = parse_case(with("[stabiliser]\nalpha = 0.03\n"));
+  auto c = parse_case(with("[stabiliser]\ncoefficient = 0.03\n"));
   REQUIRE(c.stabilisers.size() == 1);
-  CHECK(c.stabilisers[0].type == "artificial_viscosity");
+  CHECK(c.stabilisers[0].type == "filtered_viscosity");  // the default's type
   CHECK(c.stabilisers[0].params.context() == "stabiliser");
-  CHECK(std::get<double>(c.stabilisers[0].params.values().at("alpha")) == 0.03);
+  CHECK(std::get<double>(c.stabilisers[0].params.values().at("coefficient")) == 0.03);
   CHECK(parse_case(top("stabiliser = []\n")).stabilisers.empty());
 }
 
@@ -248,11 +250,11 @@ TEST_CASE("case file: overrides", "[case]") {
     CHECK(c.gauges[1].x == 1.4);
   }
   SECTION("creating keys and tables") {
-    auto c = parse_case(minimal_case, {"time.dt=1e-4", "kernel.type=classic", "stabiliser.alpha=0.05",
+    auto c = parse_case(minimal_case, {"time.dt=1e-4", "kernel.type=classic", "stabiliser.coefficient=0.05",
                                        "output.fields=[\"velocity\"]"});
     CHECK(c.dt == 1e-4);
     CHECK(c.kernel.type == "classic");
-    CHECK(std::get<double>(c.stabilisers.at(0).params.values().at("alpha")) == 0.05);
+    CHECK(std::get<double>(c.stabilisers.at(0).params.values().at("coefficient")) == 0.05);
     CHECK(c.fields == std::vector<std::string>{"velocity"});
   }
   SECTION("an element of an array of values") {

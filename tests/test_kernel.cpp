@@ -146,7 +146,7 @@ TEST_CASE("every shipped plug-in is registered; unknown names list the known one
         V{"instantaneous", "oscillating", "tabulated", "translating"});
   CHECK(names(Registry<BedShape>::instance()) == V{"block", "gaussian", "semi_ellipse"});
   CHECK(names(Registry<Stabiliser>::instance()) ==
-        V{"artificial_viscosity", "density_diffusion", "shifting"});
+        V{"artificial_viscosity", "bulk_viscosity", "density_diffusion", "filtered_viscosity", "shifting"});
   PluginContext c;
   REQUIRE_THROWS_WITH(Registry<SeabedMotion>::instance().create("osc", Params("body.0.motion"), c),
                       Catch::Contains("unknown seabed motion 'osc'") && Catch::Contains("oscillating") &&

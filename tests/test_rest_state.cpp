@@ -120,7 +120,7 @@ TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
     const Rest r = hold("flat", depth);
     CHECK(r.eta <= 0.05);
     CHECK(r.vrms <= 0.002);
-    CHECK(r.vmax <= 0.02);  // measured 0.009-0.012: single surface particles at the end walls
+    CHECK(r.vmax <= 0.012);  // target 0.01; measured 0.0065-0.0088
     CHECK(r.bed <= 0.015);  // target 1 %; measured 0.7-1.1 %, low: the bottom rows sit on an uncompressed bed
   }
 }
@@ -131,9 +131,9 @@ TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
 TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) {
     const Rest r = hold("ellipse", depth);
-    CHECK(r.eta <= 0.18);
-    CHECK(r.vrms <= 0.007);
-    CHECK(r.vmax <= 0.1);
+    CHECK(r.eta <= 0.2);
+    CHECK(r.vrms <= 0.006);
+    CHECK(r.vmax <= 0.035);
     CHECK(r.bed <= 0.015);
   }
 }
@@ -141,9 +141,9 @@ TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics]
 TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) {
     const Rest r = hold("gauss", depth);
-    CHECK(r.eta <= 0.35);
-    CHECK(r.vrms <= 0.009);
-    CHECK(r.vmax <= 0.12);
+    CHECK(r.eta <= 0.25);
+    CHECK(r.vrms <= 0.007);
+    CHECK(r.vmax <= 0.035);
     CHECK(r.bed <= 0.015);
   }
 }

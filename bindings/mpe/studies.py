@@ -27,18 +27,21 @@ LEE_FR = ["101", "082", "089"]
 # the bump pass; nothing has come back from the walls).
 LEE_CUT = {"full": ["scene.tank.length=5.6", "time.end=6.0"],
            "coarse": ["scene.l0=0.004", "scene.tank.length=4.0", "time.end=2.6"]}
+def _stab(*tables):
+    return "stabiliser=[" + ",".join("{" + t + "}" for t in tables) + "]"
+
+
+AV = 'type="artificial_viscosity",alpha='
+# Study 5: one choice of the method changed at a time (the stabilisers are study 6's).
 SENSITIVITY = [
     ("defaults", []),
+    ("square lattice", ["scene.lattice=square"]),
+    ("no relaxation before t = 0", ["scene.settle_time=0"]),
+    ("relaxation 1 s instead of 10 h/c", ["scene.settle_time=1.0"]),
     ("free surface: number density only", ['free_surface.type="number_density"']),
-    ("artificial viscosity on all pairs (no switch)", ['stabiliser.pairs="all"']),
-    ("artificial viscosity: moving bed included (noslip)", ['stabiliser.walls="noslip"']),
-    ("artificial viscosity: fluid pairs only (slip)", ['stabiliser.walls="slip"']),
-    ("artificial viscosity alpha 0.02", ["stabiliser.alpha=0.02"]),
     ("sound speed factor 10", ["physics.sound_speed_factor=10"]),
     ("r_e = 4.0 l0", ["scene.re_over_l0=4.0"]),
-    ("no settling before t = 0", ["scene.settle_time=0"]),
     ("rigid body instead of a deforming bed", ['body.0.mode="rigid"']),
-    ("settling 2 s instead of 1 s", ["scene.settle_time=2.0"]),
 ]
 MICHELE_T = [1.05, 4.2, 6.3]
 # Study 2's target: |MPE - second order| of crests and troughs, in h, at the
@@ -197,12 +200,159 @@ def study_sensitivity(source, out, level, threads=None, progress=None, reuse=Fal
     return results, table
 
 
+# Study 6: each stabiliser and strength on the three measures at once. The
+# soliton measure is the foremost crest ahead of the bump at 1.4 s of the
+# Lee Fr = 1.01 start (paper resolution, a 2 m flume): the solitary wave is
+# still forming then, and what a stabiliser takes from it shows as height.
+FV = 'type="filtered_viscosity",coefficient='
+STABILISERS = [
+    ("filtered viscosity 0.05 + artificial viscosity 0.02 (default)", []),
+    ("filtered viscosity 0.05 alone", [_stab(FV + "0.05")]),
+    ("filtered viscosity 0.02 alone", [_stab(FV + "0.02")]),
+    ("filtered viscosity 0.1 alone", [_stab(FV + "0.1")]),
+    ("plain viscosity 0.01, fluid pairs", [_stab('type="filtered_viscosity",form="plain",coefficient=0.01')]),
+    ("artificial viscosity 0.1 (the former default)", [_stab(AV + "0.1")]),
+    ("artificial viscosity 0.05", [_stab(AV + "0.05")]),
+    ("artificial viscosity 0.02", [_stab(AV + "0.02")]),
+    ("artificial viscosity 0.1, linear part removed", [_stab(AV + '0.1,reconstruction="linear"')]),
+    ("bulk viscosity 0.05 + artificial viscosity 0.02",
+     [_stab('type="bulk_viscosity",coefficient=0.05', AV + "0.02")]),
+]
+STABILISER_TARGETS = {"vrms": 0.002, "vmax": 0.01, "eta": 0.05, "small": 0.05}
+
+
+def still_water(case, *, every=0.05, threads=None):
+    """Still water held for the case's duration: the worst fluid vrms and
+    vmax (/ sqrt(g h)) and gauge |eta| (/ l0, from h) sampled every `every` s;
+    None where the run failed."""
+    if threads:
+        _core.set_threads(int(threads))
+    sim = _core.Simulation(case)
+    sgh, water = math.sqrt(case.g * case.depth), None
+    worst = {"vrms": 0.0, "vmax": 0.0, "eta": 0.0}
+    xs = [x for _, x in case.gauges]
+    try:
+        while True:
+            water = sim.kind == 0 if water is None else water
+            v = np.linalg.norm(sim.velocities[water], axis=1)
+            eta = np.asarray(sim.surface_levels(xs)) + 0.5 * case.l0 - case.depth
+            worst["vrms"] = max(worst["vrms"], float(np.sqrt(np.mean(v * v))) / sgh)
+            worst["vmax"] = max(worst["vmax"], float(v.max()) / sgh)
+            worst["eta"] = max(worst["eta"], float(np.max(np.abs(eta))) / case.l0)
+            if sim.time >= case.t_end - 1e-12:
+                return worst
+            sim.advance(min(every, case.t_end - sim.time))
+    except _core.RunError as e:
+        return {"failed": str(e)}
+
+
+def soliton_crest(case, times, *, threads=None):
+    """Height (/ h) and distance ahead of the bump (m) of the highest crest
+    within 0.5 m ahead of a case's single translating body at each time."""
+    if threads:
+        _core.set_threads(int(threads))
+    sim = _core.Simulation(case)
+    b = case.bodies[0]
+    motion = _core.make_motion(b["motion"], b["motion_params"], case.base_dir)
+    out = []
+    try:
+        for t in times:
+            sim.advance(t - sim.time)
+            front = b["x_center"] + motion.displacement(sim.time)
+            xs = np.arange(front, front + 0.5, case.l0)
+            eta = (np.asarray(sim.surface_levels(xs)) + 0.5 * case.l0 - case.depth) / case.depth
+            k = int(np.nanargmax(eta))
+            out.append({"t": sim.time, "crest": float(eta[k]), "ahead": float(xs[k] - front)})
+    except _core.RunError as e:
+        return {"failed": str(e)}
+    return out
+
+
+def study_stabilisers(source, out, level, threads=None, progress=None, reuse=False):
+    full = level == "full"
+    variants = STABILISERS if full else [STABILISERS[0], STABILISERS[5]]  # the default, AV 0.1
+    still_over = [] if full else ["time.end=0.5"]
+    n = 30 if full else 20
+    small_extra = [] if full else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+    T = MICHELE_T if full else [1.05, 4.2]
+    lee_over = (["scene.tank.length=2.0", "body.0.x_center=0.4", "time.end=1.4"] if full else
+                ["scene.l0=0.004", "scene.tank.length=1.5", "body.0.x_center=0.4", "time.end=1.0"])
+    lee_times = [1.0, 1.4] if full else [0.6, 1.0]
+    results, rows = {}, []
+    for i, (label, over) in enumerate(variants):
+        path = out / f"stabiliser_{i}.json"
+        if reuse and path.exists():
+            r = json.loads(path.read_text())
+        else:
+            r = {"still": still_water(_case(source, "still_water", still_over + over), threads=threads)}
+            try:
+                m = _validate(_case(source, "gaussian_small", [f"scene.l0={0.2 / n!r}"] + small_extra + over),
+                              out / f"stabiliser_{i}_small", reuse, T=T, threads=threads, progress=progress,
+                              label=f"{label} (h/{n})")
+                r["small"] = m["max_error_over_A"]
+            except _core.RunError as e:
+                r["small"] = None
+                r["small_failed"] = str(e)
+            r["soliton"] = soliton_crest(_case(source, "lee_fr101", lee_over + over), lee_times, threads=threads)
+            path.write_text(json.dumps(r, indent=1))
+        results[label] = r
+        st, sol = r["still"], r["soliton"]
+        rows.append([label,
+                     *(["failed"] * 3 if "failed" in st else
+                       [f"{st['vrms']:.4f}", f"{st['vmax']:.4f}", f"{st['eta']:.3f}"]),
+                     "failed" if r["small"] is None else f"{r['small']:.3f}",
+                     *(["failed"] * len(lee_times) if isinstance(sol, dict) else
+                       [f"{c['crest']:.3f} ({c['ahead'] * 100:.1f} cm)" for c in sol])])
+    t = STABILISER_TARGETS
+    table = markdown_table(
+        ["stabiliser", "still water: vrms / √(gh)", "vmax / √(gh)", "max |η| / l0", f"study 1 max err / A (h/{n})"]
+        + [f"Lee Fr 1.01: crest / h at {tt} s (ahead of the bump)" for tt in lee_times], rows)
+    table += (f"\nTargets: still water vrms ≤ {t['vrms']}, vmax ≤ {t['vmax']}, |η| ≤ {t['eta']} l0 "
+              f"(the 0.5 m × 0.04 m tank, 2 s); study 1 ≤ {t['small']} A at h/40 (here h/{n}). A taller "
+              "soliton at 1.4 s is one the stabiliser took less from.\n")
+    _plot_stabilisers(results, lee_times, out / "stabilisers.png")
+    return results, table
+
+
+def _plot_stabilisers(results, lee_times, path):
+    """Three panels, one bar per stabiliser: still-water vmax, study 1's
+    error, the soliton's height at the last time."""
+    from .plot import _figure
+
+    labels = list(results)
+    fig = _figure(1100, 120 + 28 * len(labels))
+    axes = fig.subplots(1, 3, sharey=True)
+    y = np.arange(len(labels))
+    nan = float("nan")
+    panels = [
+        ([r["still"].get("vmax", nan) for r in results.values()], "still water vmax / √(gh)",
+         STABILISER_TARGETS["vmax"], True),
+        ([r["small"] if r["small"] is not None else nan for r in results.values()], "study 1 max err / A",
+         STABILISER_TARGETS["small"], False),
+        ([r["soliton"][-1]["crest"] if isinstance(r["soliton"], list) else nan for r in results.values()],
+         f"Lee soliton crest / h at {lee_times[-1]} s (taller: less damped)", None, False),
+    ]
+    for ax, (vals, title, target, log) in zip(axes, panels):
+        ax.barh(y, vals, color=["tab:green"] + ["0.6"] * (len(vals) - 1))
+        if target:
+            ax.axvline(target, color="tab:red", lw=0.8)
+        if log:
+            ax.set_xscale("log")
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3, axis="x")
+    axes[0].set_yticks(y)
+    axes[0].set_yticklabels(labels, fontsize=8)
+    axes[0].invert_yaxis()
+    fig.savefig(path)
+
+
 STUDIES = {
     "small_gaussian": ("1. Small-amplitude Gaussian against linear theory, convergence", study_small_gaussian),
     "paper_gaussian": ("2. The paper's Gaussian (A = 0.045 m)", study_paper_gaussian),
     "lee": ("3. Lee et al.'s sliding semi-ellipse: upstream solitons against KdV", study_lee),
     "oscillating": ("4. Oscillating MSD: spectrum and radiated wavelength", study_oscillating),
     "sensitivity": ("5. Sensitivity to the reconstructed choices (on study 1)", study_sensitivity),
+    "stabilisers": ("6. The stabilisers: still water, study 1 and the soliton side by side", study_stabilisers),
 }
 
 
@@ -263,6 +413,7 @@ def write_docs(out: Path, docs: Path):
         "lee": lambda r: [(f"lee_fr{fr}", out / f"lee_fr{fr}") for fr in r],
         "oscillating": lambda r: [("oscillating", out / "oscillating")],
         "sensitivity": lambda r: [],
+        "stabilisers": lambda r: [("stabilisers", out / "stabilisers.png")],
     }
     for name, (results, table) in done.items():
         title = STUDIES[name][0]

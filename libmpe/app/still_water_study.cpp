@@ -1,5 +1,6 @@
-// mpe_still_water: the still-water acceptance (method.md §11) for each
-// stabilisation choice, as a table. Prints the figures the README quotes:
+// mpe_still_water: still water (method.md §11, the accuracy issue's rest
+// state) for each choice of start and stabilisation, as a table: the worst
+// vrms, vmax and |eta| from h over the run. Prints the figures the README quotes:
 //   mpe_still_water [cases/still_water.toml] [--only N]
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include "mpe/case_file.hpp"
 #include "mpe/diagnostics.hpp"
 #include "mpe/error.hpp"
+#include "mpe/gauge.hpp"
 #include "mpe/solver.hpp"
 
 namespace {
@@ -19,24 +21,28 @@ struct Variant {
   std::vector<std::string> overrides;
 };
 
+const std::string av(double alpha) {
+  return "{type=\"artificial_viscosity\",alpha=" + std::to_string(alpha) + "}";
+}
+
 const std::vector<Variant> variants{
-    {"default: artificial viscosity 0.1, extrapolated walls, local density", {}},
+    {"default: staggered fill, relaxation, filtered viscosity 0.05 + artificial viscosity 0.02", {}},
+    {"as default, square lattice", {"scene.lattice=square"}},
+    {"as default, no relaxation", {"scene.settle_time=0"}},
+    {"as default, uncompressed start (lattice) and relaxation", {"scene.start=lattice"}},
     {"as default, reference density in the corrector", {"physics.momentum_density=reference"}},
-    {"artificial viscosity 1e-3 (paper), EOS walls",
-     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.001}]", "boundary.type=wall_particles"}},
-    {"artificial viscosity 0.02, extrapolated walls",
-     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.02}]"}},
-    {"artificial viscosity 0.05, extrapolated walls",
-     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.05}]"}},
-    {"artificial viscosity 0.1, EOS walls", {"boundary.type=wall_particles"}},
-    {"artificial viscosity 0.02 + shifting",
-     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.02},{type=\"shifting\"}]"}},
-    {"artificial viscosity 0.02 + density diffusion",
-     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.02},{type=\"density_diffusion\"}]"}},
-    {"density diffusion alone", {"stabiliser=[{type=\"density_diffusion\"}]"}},
-    {"shifting alone", {"stabiliser=[{type=\"shifting\"}]"}},
-    {"as default, lattice start (no pre-compression)", {"scene.start=lattice"}},
-    {"as default, lattice start and 0.5 s damped settling", {"scene.start=lattice", "scene.settle_time=0.5"}},
+    {"as default, EOS walls", {"boundary.type=wall_particles"}},
+    {"artificial viscosity 1e-3 (paper)", {"stabiliser=[" + av(0.001) + "]"}},
+    {"artificial viscosity 0.02", {"stabiliser=[" + av(0.02) + "]"}},
+    {"artificial viscosity 0.05", {"stabiliser=[" + av(0.05) + "]"}},
+    {"artificial viscosity 0.1 (the former default)", {"stabiliser=[" + av(0.1) + "]"}},
+    {"artificial viscosity 0.1 on the non-linear part (reconstruction)",
+     {"stabiliser=[{type=\"artificial_viscosity\",alpha=0.1,reconstruction=\"linear\"}]"}},
+    {"filtered viscosity 0.05 alone", {"stabiliser=[{type=\"filtered_viscosity\",coefficient=0.05}]"}},
+    {"bulk viscosity 0.05 + artificial viscosity 0.02",
+     {"stabiliser=[{type=\"bulk_viscosity\",coefficient=0.05}," + av(0.02) + "]"}},
+    {"artificial viscosity 0.02 + shifting", {"stabiliser=[" + av(0.02) + ",{type=\"shifting\"}]"}},
+    {"artificial viscosity 0.02 + density diffusion", {"stabiliser=[" + av(0.02) + ",{type=\"density_diffusion\"}]"}},
 };
 
 }  // namespace
@@ -51,7 +57,7 @@ int main(int argc, char** argv) {
     else
       file = arg;
   }
-  std::printf("| stabilisation | vrms / sqrt(gh) | vmax / sqrt(gh) | max level drift / l0 | bed pressure / rho g h |\n");
+  std::printf("| variant | vrms / sqrt(gh) | vmax / sqrt(gh) | max |eta| / l0 | bed pressure / rho g h |\n");
   std::printf("|---|---|---|---|---|\n");
   for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
     if (only >= 0 && v != only) continue;
@@ -59,28 +65,34 @@ int main(int argc, char** argv) {
     try {
       const mpe::Case c = mpe::load_case(file, var.overrides);
       mpe::Solver s(c);
+      const auto gauges = mpe::make_gauges(c);
       const double sgh = std::sqrt(c.g * c.depth), l0 = c.l0;
       const double x0 = c.fluid[0].x0 + 0.2 * (c.fluid[0].x1 - c.fluid[0].x0);
       const double x1 = c.fluid[0].x1 - 0.2 * (c.fluid[0].x1 - c.fluid[0].x0);
-      // Settled level: the mean over the second half; drift: the largest departure from it.
-      std::vector<double> levels;
+      // The worst of each over the run, sampled every 0.05 s; eta from h at the case's gauges.
+      double vrms = 0, vmax = 0, eta = 0;
+      auto sample = [&] {
+        const auto m = mpe::fluid_motion(s.particles());
+        vrms = std::max(vrms, m.vrms), vmax = std::max(vmax, m.vmax);
+        for (const auto& g : gauges) {
+          const auto e = g.elevation(s.particles());
+          eta = std::max(eta, e ? std::abs(*e) : INFINITY);
+        }
+      };
+      mpe::Cadence every{0.05};
+      sample();
       try {
         while (s.time() < c.t_end - 1e-9) {
           s.step();
-          if (s.time() > 0.25 * c.t_end && s.steps() % 500 == 0)
-            levels.push_back(mpe::surface_level(s.particles(), x0, x1));
+          if (every.due(s.time())) sample();
         }
       } catch (const mpe::RunError&) {
         std::printf("| %s | unstable: blew up at t = %.3f s | | | |\n", var.label, s.time());
         std::fflush(stdout);
         continue;
       }
-      double settled = 0, drift = 0;
-      for (double y : levels) settled += y / levels.size();
-      for (double y : levels) drift = std::max(drift, std::abs(y - settled));
-      const auto m = mpe::fluid_motion(s.particles());
-      std::printf("| %s | %.4f | %.4f | %.3f | %.4f |\n", var.label, m.vrms / sgh, m.vmax / sgh,
-                  drift / l0, mpe::bed_pressure(s.particles(), l0, x0, x1) / (c.rho * c.g * c.depth));
+      std::printf("| %s | %.4f | %.4f | %.3f | %.4f |\n", var.label, vrms / sgh, vmax / sgh, eta / l0,
+                  mpe::bed_pressure(s.particles(), l0, x0, x1) / (c.rho * c.g * c.depth));
       std::fflush(stdout);
     } catch (const mpe::CaseError& e) {
       std::fprintf(stderr, "mpe_still_water: error: %s\n", e.what());

@@ -43,7 +43,7 @@
 //   [neighbours]    type = "kdtree", skin = 0.4     skin: list skin / l0, [0, 2]
 //   [boundary]      type = "extrapolated"           (+ plug-in keys)
 //   [free_surface]  type = "two_criterion"          (+ plug-in keys)
-//   [stabiliser]    type = "artificial_viscosity"   (+ plug-in keys); or
+//   [stabiliser]    type = "filtered_viscosity"     (+ plug-in keys); or
 //   [[stabiliser]]  one table per stabiliser to combine several (stabiliser = []: none)
 //
 //   [time]
@@ -338,7 +338,7 @@ void read_numerics(const toml::table& root, Case& c) {
     c.free_surface = plugin(sub_table(root, "", "free_surface"), "free_surface", c.free_surface.type);
   if (root.contains("stabiliser")) {
     const std::string fallback =
-        c.stabilisers.empty() ? "artificial_viscosity" : c.stabilisers.front().type;
+        c.stabilisers.empty() ? "filtered_viscosity" : c.stabilisers.front().type;
     const toml::node* n = root.get("stabiliser");
     const auto tables = table_list(root, "", "stabiliser", true);
     c.stabilisers.clear();  // an empty array switches every stabiliser off

@@ -301,7 +301,7 @@ void Solver::build_scene() {
       if (!is_fluid[i * ny + j]) continue;
       long top = j;
       while (top + 1 < ny && is_fluid[i * ny + top + 1]) ++top;
-      fill_column(floor_at(x, (j + j0) * l0), (top + j0 + 1) * l0 + surface_offset_, cells);
+      fill_column((j + j0) * l0, floor_at(x, (j + j0) * l0), (top + j0 + 1) * l0 + surface_offset_, cells);
       for (const Cell& cell : cells) {
         // Rows counted from the top, as they line up across columns.
         const bool odd = lattice_.staggered && ((top + j0 - cell.row) & 1);
@@ -339,7 +339,7 @@ void Solver::build_scene() {
 // it. (Rows aligned with the flat bed's and a lowest particle taking the
 // remainder, of volume v/2 to 3v/2, were tried: over a body they made ten
 // times the noise of this even spread.)
-void Solver::fill_column(double y_lo, double y_hi, std::vector<Cell>& cells) const {
+void Solver::fill_column(double y_base, double y_lo, double y_hi, std::vector<Cell>& cells) const {
   const double l0 = case_.l0, height = y_hi - y_lo;
   cells.clear();
   if (height < 0.5 * l0) return;
@@ -349,7 +349,7 @@ void Solver::fill_column(double y_lo, double y_hi, std::vector<Cell>& cells) con
   // Rows of particles of volume v l0^2, from the top down, until `rows`
   // are laid or the column's height is used up; returns the height covered
   // (or the fractional number of rows, for rows = LONG_MAX).
-  auto stack = [&](double v, long rows, bool keep) {
+  auto stack = [&](double v, long rows, bool keep, double height) {
     double y = 0, p_top = 0;
     for (long k = 0; k < rows; ++k) {
       double cell = l0, p = p_top;
@@ -365,13 +365,22 @@ void Solver::fill_column(double y_lo, double y_hi, std::vector<Cell>& cells) con
     }
     return y;
   };
-  const long rows = std::max(1L, std::lround(stack(1.0, LONG_MAX, false)));
+  // Over a body, as many rows as over the bare bed while the volumes stay
+  // within 3 % of l0^2: a smooth bed of small height (A < 0.03 h) then keeps
+  // every row, and neighbouring columns' rows stay in line (where the count
+  // changes, the packing has a dislocation, which keeps moving at rest).
+  const double fractional = stack(1.0, LONG_MAX, false, height);
+  long rows = std::max(1L, std::lround(fractional));
+  if (y_lo > y_base) {
+    const long bare = std::max(1L, std::lround(stack(1.0, LONG_MAX, false, y_hi - y_base)));
+    rows = std::max(rows, std::min(bare, static_cast<long>(std::floor(fractional / 0.97))));
+  }
   double v_lo = 0.5, v_hi = 2.0;
   for (int it = 0; it < 60; ++it) {
     const double v = 0.5 * (v_lo + v_hi);
-    (stack(v, rows, false) < height ? v_lo : v_hi) = v;
+    (stack(v, rows, false, height) < height ? v_lo : v_hi) = v;
   }
-  stack(0.5 * (v_lo + v_hi), rows, true);
+  stack(0.5 * (v_lo + v_hi), rows, true, height);
 }
 
 // The uniaxial compression s of a square lattice (rows l0 / s apart, columns

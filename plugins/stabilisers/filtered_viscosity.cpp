@@ -1,18 +1,22 @@
-// Filtered viscosity: an artificial shear viscosity nu_a lap(v), added in the
-// predictor, that acts only on the part of the velocity field a linear field
-// cannot describe within the kernel:
+// Filtered viscosity: an artificial shear viscosity, added in the predictor,
+// that acts only on the part of the velocity field a linear field cannot
+// describe within the kernel:
 //   a_i = nu_a (2 d / (lambda n0)) sum_j [v_j - v_i - (G_i + G_j) r_ji / 2] w(r_ji)
 // over fluid pairs, G the corrected velocity gradient, nu_a = coefficient c r_e.
-// Why this form. The noise that still water makes in this scheme is
-// incompressible and rotational (particle-scale eddies: measured, the
-// divergence is 1/30 of the vorticity), so damping compression does nothing
-// to it. Gravity waves are irrotational and incompressible, so lap(v) = 0 in
-// them: a linear viscosity leaves them alone where the pairwise artificial
-// viscosity, which acts on approaching pairs only, damps their strain. The
-// plain particle Laplacian of a linear field is not zero where the support
-// is one-sided (at the surface and at walls, left out here as slip), and
-// removing the linear part makes it so. The pair terms are antisymmetric, so
-// momentum is conserved.
+// Why. The noise that still water makes in this scheme is incompressible and
+// rotational (particle-scale eddies: measured, the velocity divergence is
+// 1/30 of the vorticity), so damping compression does nothing to it, and the
+// pairwise artificial viscosity, which acts on every approaching pair, damps
+// the strain of the waves as much as the noise. Removing the linear part of
+// v_ji (the mean gradient of the pair) cancels the second-order term of the
+// Taylor series in the bulk: what is left is fourth order, a hyperviscosity
+// whose rate for a mode of wavenumber k is about (k l0)^2 / 4 of a plain
+// viscosity's of the same nu_a: the particle scale is damped about as much,
+// a wave 40 l0 long some 150 times less. It also leaves a
+// linear field alone where the support is one-sided (surface, slip walls).
+// Pair terms are antisymmetric: momentum is conserved.
+// form = "plain" drops the reconstruction (a Laplacian viscosity on fluid
+// pairs, every scale), for comparison.
 #include <vector>
 
 #include "mpe/registry.hpp"
@@ -23,7 +27,7 @@ namespace {
 
 class FilteredViscosity final : public Stabiliser {
  public:
-  FilteredViscosity(double nu, int form, bool noslip) : nu_(nu), form_(form), noslip_(noslip) {}
+  FilteredViscosity(double nu, bool reconstruct, bool noslip) : nu_(nu), reconstruct_(reconstruct), noslip_(noslip) {}
 
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,
                         std::span<Vec2> accel) const override {
@@ -65,8 +69,7 @@ class FilteredViscosity final : public Stabiliser {
         const double d2 = rji.squaredNorm();
         if (d2 >= re2) continue;
         Vec2 dv = v[j] - v[i];
-        if (fluid && form_ == 1) dv -= grad_[i] * rji;
-        if (fluid && form_ == 2) dv -= 0.5 * (grad_[i] + grad_[j]) * rji;
+        if (fluid && reconstruct_) dv -= 0.5 * (grad_[i] + grad_[j]) * rji;
         sum += dv * conf.kernel.w2(d2);
       }
       accel[i] += k * sum;
@@ -75,7 +78,7 @@ class FilteredViscosity final : public Stabiliser {
 
  private:
   double nu_;
-  int form_;  // 0 plain, 1 laplacian, 2 hyper
+  bool reconstruct_;
   bool noslip_;
   mutable std::vector<Mat2> grad_;  // scratch, sized on the first step
 };
@@ -85,12 +88,12 @@ class FilteredViscosity final : public Stabiliser {
 
 MPE_PLUGIN(Stabiliser, filtered_viscosity,
            "artificial shear viscosity on the non-linear part of v: damps particle-scale eddies, not waves",
-           {{"coefficient", "0.02", "nu_a / (c r_e) (0..1)"},
-            {"form", "\"laplacian\"", "\"laplacian\" (G_i: lap v at every scale) or \"hyper\" ((G_i + G_j) / 2: particle scale only)"}},
+           {{"coefficient", "0.05", "nu_a / (c r_e) (0..0.2)"},
+            {"form", "\"hyper\"", "\"hyper\" (the linear part removed: particle scale only) or \"plain\" (every scale)"},
+            {"walls", "\"slip\"", "\"slip\" (fluid pairs) or \"noslip\" (solid particles with their velocity)"}},
            [](const mpe::Params& p, const mpe::PluginContext& c) {
              return std::make_unique<mpe::FilteredViscosity>(
-                 p.number("coefficient", 0.02, 0.0, 1.0) * c.sound_speed * c.re,
-                 [&] { const auto f = p.text("form", "laplacian", {"plain", "laplacian", "hyper"});
-                       return f == "plain" ? 0 : f == "laplacian" ? 1 : 2; }(),
+                 p.number("coefficient", 0.05, 0.0, 0.2) * c.sound_speed * c.re,
+                 p.text("form", "hyper", {"hyper", "plain"}) == "hyper",
                  p.text("walls", "slip", {"slip", "noslip"}) == "noslip");
            })

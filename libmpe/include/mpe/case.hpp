@@ -71,7 +71,11 @@ struct Case {
   PluginSpec neighbours{"kdtree", Params("neighbours")};
   PluginSpec boundary{"extrapolated", Params("boundary")};
   PluginSpec free_surface{"two_criterion", Params("free_surface")};
-  std::vector<PluginSpec> stabilisers{{"artificial_viscosity", Params("stabiliser")}};
+  // The default damps particle-scale noise, not the resolved waves: the
+  // filtered viscosity, with a weak artificial viscosity for what is violent
+  // (README, "Still water, and the stabiliser chosen").
+  std::vector<PluginSpec> stabilisers{{"filtered_viscosity", Params("stabiliser.0")},
+                                      {"artificial_viscosity", Params("stabiliser.1").set("alpha", 0.02)}};
   double dt = 0;                   // s; 0 chooses it from the Courant limits
   double courant = 0.3;            // c dt / l0 when dt is chosen
   double skin_over_l0 = 0.4;       // neighbour-list skin s / l0 (0: rebuild every step)

@@ -58,7 +58,7 @@ class Solver {
     double y, volume, pressure;  // centre (m), m^2, Pa
     int row;                             // from the top of the column
   };
-  void fill_column(double y_lo, double y_hi, std::vector<Cell>& cells) const;
+  void fill_column(double y_base, double y_lo, double y_hi, std::vector<Cell>& cells) const;
   double row_compression(double ratio) const;
   void settle(double duration);
   void update_neighbours(std::span<const Vec2> positions);
