@@ -103,6 +103,43 @@ struct Patch {
 };
 }  // namespace
 
+TEST_CASE("pressure gradient weights neighbours by volume, as the number density does", "[operators]") {
+  // Columns whose rows are closer to the right (spacing s_i, as the fill
+  // packs water over a bed that rises), each particle of volume s_i l0^2,
+  // in a hydrostatic field p = rho g (H - y). The number density counts
+  // volumes, so it is even; the gradient's minimum-pressure term
+  // (p_i - p_min) sum_j r_ji w / r^2 must count them too, or it pushes
+  // water towards the sparse side, which drained the water over study 1's
+  // bump at rest (0.05 l0 in 0.5 s).
+  const int nx = 21, ny = 21;
+  Patch patch(nx, ny);
+  std::vector<double> volume(patch.r.size()), p(patch.r.size());
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      const double s = 1.0 - 0.04 * i / (nx - 1.0);
+      const auto k = patch.at(i, j, ny);
+      patch.r[k] = Vec2(i, (j - ny / 2) * s);
+      volume[k] = s;
+      p[k] = 1000.0 * 9.81 * (30.0 - patch.r[k].y());
+    }
+  PluginContext c;
+  auto search = Registry<NeighbourSearch>::instance().create("kdtree", Params("neighbours"), c);
+  search->build(patch.r, 3.1, patch.nb);
+  const std::size_t mid = patch.at(nx / 2, ny / 2, ny);
+  Configuration counted = patch.conf();
+  Configuration weighted{patch.r, patch.kind, patch.n, patch.nb, *patch.kernel, patch.lattice, volume};
+  const Vec2 g_counted = pressure_gradient(counted, p, mid).gradient;
+  const Vec2 g_weighted = pressure_gradient(weighted, p, mid).gradient;
+  const double rho_g = 1000.0 * 9.81;
+  INFO("counted " << g_counted.transpose() / rho_g << ", weighted " << g_weighted.transpose() / rho_g);
+  CHECK(g_weighted.y() == Approx(-rho_g).epsilon(1e-3));
+  // Measured: counted g_x = +0.0055 rho g (a force towards the sparse
+  // side), weighted -0.0005 rho g (what is left is second order in the
+  // spacing's gradient).
+  CHECK(g_counted.x() > 0.004 * rho_g);
+  CHECK(std::abs(g_weighted.x()) < 0.15 * std::abs(g_counted.x()));
+}
+
 TEST_CASE("correction matrix is I in the bulk; fallback where it is singular", "[operators]") {
   const int nx = 15, ny = 15;
   Patch patch(nx, ny);

@@ -647,7 +647,7 @@ void Solver::corrector() {
   const auto& p = particles_.pressure;
   auto& r = particles_.position;
   auto& v = particles_.velocity;
-  const Configuration at_star{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_};
+  const Configuration at_star{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_, particles_.volume};
   const bool local_density = case_.momentum_density == "local";
   const double c = context_.sound_speed;
   const double max_jump2 = case_.l0 * case_.l0;

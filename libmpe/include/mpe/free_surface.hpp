@@ -14,6 +14,9 @@ struct Configuration {
   const NeighbourList& neighbours;
   const Kernel& kernel;
   const Lattice& lattice;
+  // Particle volumes (m^2; empty: every particle l0^2). The pressure gradient
+  // weights each neighbour by volume / l0^2, as the number density does.
+  std::span<const double> volume = {};
 };
 
 class FreeSurfaceDetector {

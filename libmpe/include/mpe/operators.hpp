@@ -35,6 +35,7 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   // One pass: sum_j (p_j - p_hat) e_j = sum_j p_j e_j - p_hat sum_j e_j with
   // e_j = r_ji w / r^2, so p_hat need not be known before the sum.
   double p_hat = p[i];
+  const double inv_l0_2 = 1.0 / (c.lattice.l0 * c.lattice.l0);
   int count = 0;
   Vec2 sum_p = Vec2::Zero(), sum_e = Vec2::Zero();
   Mat2 D = Mat2::Zero();
@@ -43,7 +44,7 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
     const Vec2 rji = c.position[j] - c.position[i];
     const double r2 = rji.squaredNorm();
     if (r2 >= re2) continue;
-    const double w_r2 = c.kernel.w2(r2) / r2;
+    const double w_r2 = c.kernel.w2(r2) / r2 * (c.volume.empty() ? 1.0 : c.volume[j] * inv_l0_2);
     p_hat = std::min(p_hat, p[j]);
     ++count;
     sum_p += p[j] * w_r2 * rji;
