@@ -110,7 +110,8 @@ def main(argv=None) -> int:
 
     s = sub.add_parser("studies", help="run the validation studies; --docs rewrites docs/validation.md")
     s.add_argument("--only", nargs="+", choices=["small_gaussian", "paper_gaussian", "lee", "oscillating",
-                                                 "sensitivity", "stabilisers"], help="run only these studies")
+                                                 "sensitivity", "stabilisers", "cases"],
+                   help="run only these studies")
     s.add_argument("--coarse", action="store_true", help="the small versions the tests run")
     s.add_argument("--docs", help="write DOCS/validation.md and DOCS/validation/*.png")
     s.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import time
 from pathlib import Path
 
 import numpy as np
@@ -369,6 +370,48 @@ def _plot_stabilisers(results, lee_times, path):
     fig.savefig(path)
 
 
+# Study 7: every shipped case run to its end as shipped (no output written);
+# the coarse level runs the coarse variants only.
+def run_to_end(case, *, threads=None, chunk=0.1):
+    """Step `case` to its end time: stable or the error that stopped it, the
+    time reached, steps, particles, wall seconds and the fluid's vmax / sqrt(gh)."""
+    if threads:
+        _core.set_threads(int(threads))
+    start = time.perf_counter()
+    sim = _core.Simulation(case)
+    r = {"t_end": case.t_end, "particles": sim.counts["total"], "stable": True}
+    try:
+        while sim.time < case.t_end - 1e-12:
+            sim.advance(min(chunk, case.t_end - sim.time))
+    except _core.RunError as e:
+        r.update(stable=False, error=str(e))
+    v = np.linalg.norm(sim.velocities[sim.kind == 0], axis=1)
+    r.update(t_reached=sim.time, steps=sim.steps, wall_seconds=time.perf_counter() - start,
+             vmax=float(v.max()) / math.sqrt(case.g * case.depth))
+    return r
+
+
+def study_cases(source, out, level, threads=None, progress=None, reuse=False):
+    files = sorted((Path(source) / "cases").glob("*.toml"))
+    if level != "full":
+        files = [f for f in files if f.stem.endswith("_coarse")]
+    results, rows = {}, []
+    for f in files:
+        saved = out / "cases" / f"{f.stem}.json"
+        if reuse and saved.exists():
+            r = json.loads(saved.read_text())
+        else:
+            r = run_to_end(_core.load_case(str(f)), threads=threads)
+            saved.parent.mkdir(parents=True, exist_ok=True)
+            saved.write_text(json.dumps(r, indent=1))
+        results[f.stem] = r
+        rows.append([f.name, "yes" if r["stable"] else "**no**: " + r["error"], f"{r['t_reached']:.3f} / {r['t_end']:g}",
+                     f"{r['particles']:,}", f"{r['steps']:,}", f"{r['vmax']:.3f}", f"{r['wall_seconds']:.0f}"])
+    table = markdown_table(["case", "stable to its end", "t reached / end (s)", "particles", "steps",
+                            "fluid vmax / √(gh) at the end", "wall s"], rows)
+    return results, table
+
+
 STUDIES = {
     "small_gaussian": ("1. Small-amplitude Gaussian against linear theory, convergence", study_small_gaussian),
     "paper_gaussian": ("2. The paper's Gaussian (A = 0.045 m)", study_paper_gaussian),
@@ -376,6 +419,7 @@ STUDIES = {
     "oscillating": ("4. Oscillating MSD: spectrum and radiated wavelength", study_oscillating),
     "sensitivity": ("5. Sensitivity to the reconstructed choices (on study 1)", study_sensitivity),
     "stabilisers": ("6. The stabilisers: still water, study 1 and the soliton side by side", study_stabilisers),
+    "cases": ("7. Every shipped case run to its end", study_cases),
 }
 
 
@@ -437,6 +481,7 @@ def write_docs(out: Path, docs: Path):
         "oscillating": lambda r: [(name, out / name) for name in r],
         "sensitivity": lambda r: [],
         "stabilisers": lambda r: [("stabilisers", out / "stabilisers.png")],
+        "cases": lambda r: [],
     }
     for name, (results, table) in done.items():
         title = STUDIES[name][0]

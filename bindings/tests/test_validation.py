@@ -164,3 +164,15 @@ def test_stabilisers_side_by_side(out):
         # at paper resolution (the full study).
         assert r["soliton"][-1]["crest"] > 0.2, r
     assert table.count("\n|") >= 3 and (out / "stabilisers.png").stat().st_size > 10_000
+
+
+def test_shipped_coarse_cases_run_to_their_end():
+    # Study 7's coarse level without the Lee case (the Lee study's coarse
+    # test runs the same scene): each run reaches its end time stably, its
+    # water slower than the long-wave speed (measured 0.23 and 0.32 sqrt(gh)
+    # at the end; a run that blows up moves particles at many times that).
+    for name in ("gaussian_michele_coarse", "oscillating_coarse"):
+        case = mpe.load_case(str(SOURCE / "cases" / f"{name}.toml"))
+        r = studies.run_to_end(case)
+        assert r["stable"] and case.t_end - 1e-9 <= r["t_reached"] < case.t_end + 1e-3, r
+        assert r["steps"] > 100 and 0.05 < r["vmax"] < 1.0, r
