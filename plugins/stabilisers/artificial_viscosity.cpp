@@ -28,7 +28,7 @@ class ArtificialViscosity final : public Stabiliser {
     const double eps = 0.01 * re * re;
     const double k = alpha_ * c_ * re / conf.lattice.n0;
     const auto& r = conf.position;
-    if (reconstruct_) velocity_gradients(conf, v);
+    if (reconstruct_) fluid_velocity_gradients(conf, v, grad_);
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (conf.kind[i] != Kind::fluid) continue;
@@ -51,14 +51,6 @@ class ArtificialViscosity final : public Stabiliser {
   }
 
  private:
-  void velocity_gradients(const Configuration& conf, std::span<const Vec2> v) const {
-    const long n = static_cast<long>(conf.position.size());
-    grad_.resize(n);
-#pragma omp parallel for schedule(static)
-    for (long i = 0; i < n; ++i)
-      grad_[i] = conf.kind[i] == Kind::fluid ? velocity_gradient(conf, v, i, true) : Mat2::Zero();
-  }
-
   double alpha_;
   bool all_pairs_;
   Walls walls_;

@@ -35,10 +35,7 @@ class FilteredViscosity final : public Stabiliser {
     const long n = static_cast<long>(conf.position.size());
     const double re2 = conf.kernel.re() * conf.kernel.re(), n0 = conf.lattice.n0;
     const auto& r = conf.position;
-    grad_.resize(n);
-#pragma omp parallel for schedule(static)
-    for (long i = 0; i < n; ++i)
-      grad_[i] = conf.kind[i] == Kind::fluid ? velocity_gradient(conf, v, i, true) : Mat2::Zero();
+    if (reconstruct_) fluid_velocity_gradients(conf, v, grad_);
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {

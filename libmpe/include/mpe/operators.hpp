@@ -2,6 +2,7 @@
 // The particle operators of method.md §2-§4, shared by the solver and tests.
 #include <cmath>
 #include <span>
+#include <vector>
 
 #include "mpe/free_surface.hpp"
 
@@ -89,6 +90,15 @@ inline Mat2 velocity_gradient(const Configuration& c, std::span<const Vec2> v, s
   Mat2 inverse;
   inverse << D(1, 1), -D(0, 1), -D(1, 0), D(0, 0);
   return G * inverse / det;
+}
+
+// velocity_gradient of every fluid particle over its fluid neighbours (zero
+// for the others), into grad (resized to the particle count).
+inline void fluid_velocity_gradients(const Configuration& c, std::span<const Vec2> v, std::vector<Mat2>& grad) {
+  const long n = static_cast<long>(c.position.size());
+  grad.resize(n);
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) grad[i] = c.kind[i] == Kind::fluid ? velocity_gradient(c, v, i, true) : Mat2::Zero();
 }
 
 }  // namespace mpe
