@@ -59,3 +59,23 @@ TEST_CASE("mpe exits 2 on a bad case or argument, before writing anything", "[cl
   CHECK_FALSE(fs::exists(out));
   CHECK(run("--version") == 0);
 }
+
+TEST_CASE("mpe bench runs and prints its figures; bad arguments exit 2", "[cli][bench]") {
+  // The benchmark's figures are read by people, not asserted (the machines
+  // are shared and noisy): this checks only that it runs and reports.
+  const fs::path log = fs::temp_directory_path() / "mpe_test_bench.txt";
+  const std::string demo = MPE_SOURCE_DIR "/cases/demo.toml";
+  const std::string small = " --set scene.tank.length=0.3 --set body.0.x_center=0.1 --set gauge=[]";
+  const int status = std::system((mpe + " bench " + demo + " --steps 3 --blocks 1 --threads 1,2" + small + " >" +
+                                  log.string() + " 2>&1").c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  const std::string out = read(log);
+  INFO(out);
+  for (const char* s : {"particles", "us·core/particle-step", "speed-up 1 -> 2 threads", "output:",
+                        "neighbours", "pressure gradient"})
+    CHECK(out.find(s) != std::string::npos);
+  CHECK(run("bench " + demo + " --steps 0") == 2);
+  CHECK(run("bench " + demo + " --threads 0") == 2);
+  CHECK(run("bench /nonexistent/case.toml") == 2);
+}

@@ -1,6 +1,7 @@
 // Scene building: wall layers with full support, the surface test on the
 // initial lattice, body-fitted bodies, and the time-step limits.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -153,4 +154,49 @@ TEST_CASE("time step: Courant default, a user dt that breaks a limit is refused"
   REQUIRE_THROWS_WITH(Solver(c), Catch::Contains("time.dt") && Catch::Contains("limit"));
   c.dt = 2e-4;
   CHECK(Solver(c).dt() == 2e-4);
+}
+
+TEST_CASE("neighbour lists hold every pair within r_e while a body moves (refreshes and rebuilds)", "[scene][neighbours]") {
+  // The water a sliding bump pushes uses up its skin long before the rest:
+  // those particles' lists are refreshed alone (update_neighbours). At every
+  // step the lists at r^k must still hold every pair closer than r_e, each
+  // once, symmetrically.
+  Case c = tank();
+  c.walls.clear();
+  c.fluid.clear();
+  c.add_tank(0.0, 0.2, 0.06);
+  BodySpec b;
+  b.x_center = 0.06;
+  b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
+  b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.6)};
+  c.bodies.push_back(b);
+  Solver s(c);
+  // r^{k+1} differs from r* (where the lists were last checked) by the
+  // pressure correction dt^2 grad p / rho, far below 0.02 l0.
+  const double re = s.context().re - 0.02 * c.l0, re2 = re * re;
+  long checked = 0;
+  for (int step = 0; step < 120; ++step) {
+    s.step();
+    if (step % 20 != 19) continue;
+    const auto& r = s.particles().position;
+    const auto& nb = s.neighbours();
+    const long n = static_cast<long>(r.size());
+    long missing = 0, duplicates = 0, asymmetric = 0;
+    for (long i = 0; i < n; ++i) {
+      std::set<int> listed(nb.of(i).begin(), nb.of(i).end());
+      duplicates += static_cast<long>(nb.of(i).size() - listed.size());
+      for (long j = 0; j < n; ++j) {
+        if (j == i || (r[j] - r[i]).squaredNorm() >= re2) continue;
+        if (!listed.count(static_cast<int>(j))) ++missing;
+        const auto other = nb.of(j);
+        if (std::find(other.begin(), other.end(), static_cast<int>(i)) == other.end()) ++asymmetric;
+      }
+    }
+    CHECK(missing == 0);
+    CHECK(duplicates == 0);
+    CHECK(asymmetric == 0);
+    ++checked;
+  }
+  CHECK(checked == 6);
+  CHECK(s.list_refreshes() > 0);  // the refresh path was taken
 }

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mpe/bench.hpp"
 #include "mpe/case_file.hpp"
 #include "mpe/error.hpp"
 #include "mpe/runner.hpp"
@@ -45,6 +46,7 @@ void install_handlers() {
 
 const char* usage =
     "usage: mpe run CASE.toml [--out DIR] [--set key=value ...] [--threads N]\n"
+    "       mpe bench [CASE.toml] [--steps N] [--blocks N] [--threads 1,2] [--set key=value ...]\n"
     "       mpe --version\n"
     "       mpe --help\n"
     "\n"
@@ -54,6 +56,12 @@ const char* usage =
     "                     --set time.end=1.5 --set body.0.motion.speed=0.7\n"
     "                     (value in TOML syntax, bare words are strings; repeatable)\n"
     "  --threads N        OpenMP threads (default: the OpenMP default)\n"
+    "\n"
+    "  bench              time N steps (default 200) of a case (default\n"
+    "                     cases/lee_fr101.toml, the paper-resolution Lee case) after its\n"
+    "                     settling, in blocks (default 3) on each thread count (default 1\n"
+    "                     and 2); prints the median block's us·core per particle-step,\n"
+    "                     the speed-up, each phase's share and the output's share\n"
     "\n"
     "Writes DIR/particles_NNNNNN.vtp, DIR/particles.pvd, DIR/gauges.csv, DIR/run.json.\n"
     "Ctrl-C or SIGTERM stops cleanly after the current step (exit status 130).\n"
@@ -202,6 +210,64 @@ int run(const Args& a) {
   return s.stopped ? 130 : 0;
 }
 
+int bench(const std::vector<std::string>& args) {
+  fs::path file = "cases/lee_fr101.toml";
+  std::vector<std::string> overrides;
+  mpe::BenchOptions o;
+  auto integer = [](const std::string& name, const std::string& v, long lo, long hi) {
+    std::size_t used = 0;
+    long n = lo - 1;
+    try {
+      n = std::stol(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != v.size() || n < lo || n > hi)
+      throw BadArgument{name + " expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                        "], got '" + v + "'"};
+    return static_cast<int>(n);
+  };
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw BadArgument{arg + " expects a value"};
+      return args[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(usage, stdout);
+      std::exit(0);
+    } else if (arg == "--steps") {
+      o.steps = integer("--steps", value(), 1, 1'000'000);
+    } else if (arg == "--blocks") {
+      o.blocks = integer("--blocks", value(), 1, 100);
+    } else if (arg == "--threads") {
+      const std::string list = value();
+      o.threads.clear();
+      std::size_t start = 0;
+      while (start <= list.size()) {
+        const auto comma = std::min(list.find(',', start), list.size());
+        o.threads.push_back(integer("--threads", list.substr(start, comma - start), 1, 4096));
+        start = comma + 1;
+      }
+    } else if (arg == "--set") {
+      const std::string v = value();
+      check_override(v);
+      overrides.push_back(v);
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      throw BadArgument{"unknown option '" + arg + "' (see mpe --help)"};
+    } else {
+      file = arg;
+    }
+  }
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    throw BadArgument{"case file '" + file.string() + "' not found (mpe bench [CASE.toml])"};
+  const mpe::Case c = mpe::load_case(file, overrides);
+  const mpe::BenchResult r = mpe::bench_case(c, o);
+  std::fputs(mpe::format_bench(c.name, r).c_str(), stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -219,6 +285,7 @@ int main(int argc, char** argv) {
       std::printf("mpe %s\n", MPE_VERSION);
       return 0;
     }
+    if (args[0] == "bench") return bench({args.begin() + 1, args.end()});
     if (args[0] != "run")
       throw BadArgument{"unknown command '" + args[0] + "' (see mpe --help)"};
     return run(parse_run({args.begin() + 1, args.end()}));

@@ -44,6 +44,10 @@ const std::vector<Variant> variants{
     {"artificial viscosity 0.02 + shifting", {"stabiliser=[" + av(0.02) + ",{type=\"shifting\"}]"}},
     {"artificial viscosity 0.02 + density diffusion", {"stabiliser=[" + av(0.02) + ",{type=\"density_diffusion\"}]"}},
     {"artificial viscosity 0.02 + pair repulsion 0.8", {"stabiliser=[" + av(0.02) + ",{type=\"pair_repulsion\"}]"}},
+    {"filtered viscosity 0.02 + artificial viscosity 0.02",
+     {"stabiliser=[{type=\"filtered_viscosity\",coefficient=0.02}," + av(0.02) + "]"}},
+    {"filtered viscosity 0.03 + artificial viscosity 0.02",
+     {"stabiliser=[{type=\"filtered_viscosity\",coefficient=0.03}," + av(0.02) + "]"}},
 };
 
 }  // namespace

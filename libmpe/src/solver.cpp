@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -108,6 +109,11 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   accel_.assign(n, Vec2::Zero());
   shift_.assign(n, Vec2::Zero());
   built_at_.assign(n, Vec2::Zero());
+  mover_.assign(n, 0);
+  touches_.assign(n, 0);
+  mover_at_.assign(n, Vec2::Zero());
+  movers_.reserve(n / 10 + 1);
+  mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
   n_star_.assign(n, 0.0);
 
   for (const auto& s : stabilisers_)
@@ -341,6 +347,25 @@ void Solver::build_scene() {
     body_origin_.push_back(body_rest[m]);
   }
   if (particles_.count(Kind::fluid) == 0) throw CaseError("the fluid regions hold no particle at this l0");
+
+  // Store the particles column by column (l0-wide columns, then y),
+  // water, walls and bodies together: a particle's neighbours then lie
+  // within a few hundred places of it in every array, and each thread's
+  // share of a loop holds its share of the water.
+  const std::size_t n = particles_.size();
+  std::vector<std::pair<std::pair<long, double>, std::size_t>> key(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2& r = particles_.position[k];
+    key[k] = {{static_cast<long>(std::floor(r.x() / l0 - 0.25)), r.y()}, k};  // a staggered row sits l0/2 right
+  }
+  std::sort(key.begin(), key.end());
+  auto permute = [&](auto& a) {
+    auto b = a;
+    for (std::size_t k = 0; k < n; ++k) a[k] = b[key[k].second];
+  };
+  permute(particles_.position), permute(particles_.velocity), permute(particles_.pressure);
+  permute(particles_.number_density), permute(particles_.kind), permute(particles_.free_surface);
+  permute(particles_.body), permute(particles_.volume), permute(body_origin_);
 }
 
 // A column of water from its floor y_lo (the bed, or a body on it) to its
@@ -503,22 +528,133 @@ double Solver::surface_offset(const Solver& s) {
 }
 
 // ---------------------------------------------------------------------------
-// Neighbour lists: valid while every particle has moved less than skin/2.
+// Neighbour lists: valid while every particle has moved less than skin/2
+// since its list was made. The particles a moving body pushes use up their
+// skin in a few steps while the rest of the water has hardly moved, so
+// those that have become "movers": their lists, and the mover part of
+// their neighbours' lists, are refreshed from an index of the movers alone,
+// and the whole is rebuilt only when the movers are many. A pair (a, m), a
+// not a mover, m one, is listed when |built_at_a - r_m(refresh)| < r_e +
+// skin: valid while a has moved < skin/2 since the full build and m < skin/2
+// since the refresh, the same rule split in two (and the same on both sides,
+// so the lists stay symmetric).
 
 void Solver::update_neighbours(std::span<const Vec2> positions) {
-  const double half_skin = 0.5 * (radius_ - context_.re);
+  const double half_skin = 0.5 * (radius_ - context_.re), hs2 = half_skin * half_skin;
+  const long n = static_cast<long>(positions.size());
   bool rebuild = builds_ == 0 || half_skin <= 0;
+  int refresh = 0;
   if (!rebuild) {
-    double worst = 0;
-    const long n = static_cast<long>(positions.size());
-#pragma omp parallel for reduction(max : worst)
-    for (long i = 0; i < n; ++i) worst = std::max(worst, (positions[i] - built_at_[i]).squaredNorm());
-    rebuild = std::sqrt(worst) >= half_skin;
+#pragma omp parallel for reduction(+ : refresh)
+    for (long i = 0; i < n; ++i) {
+      const Vec2& since = mover_[i] ? mover_at_[i] : built_at_[i];
+      refresh += (positions[i] - since).squaredNorm() >= hs2;
+    }
+    if (refresh == 0) return;
+    rebuild = !refresh_lists(positions, hs2);
   }
   if (!rebuild) return;
-  search_->build(positions, radius_, neighbours_);
-  std::copy(positions.begin(), positions.end(), built_at_.begin());
+  std::copy(positions.begin(), positions.end(), built_at_.begin());  // the index reads these
+  search_->build(built_at_, radius_, neighbours_);
+  near_.capacity = neighbours_.capacity;
+  near_.count.resize(n);
+  near_.index.resize(neighbours_.index.size());
+  std::fill(mover_.begin(), mover_.end(), 0);
+  std::fill(touches_.begin(), touches_.end(), 0);
+  movers_.clear();
   ++builds_;
+}
+
+// The movers' part of the lists, see update_neighbours. False when a full
+// rebuild is due instead: the movers are over a tenth of the particles, or
+// a list outgrew its capacity.
+bool Solver::refresh_lists(std::span<const Vec2> positions, double hs2) {
+  const long n = static_cast<long>(positions.size());
+  for (long i = 0; i < n; ++i)
+    if (!mover_[i] && (positions[i] - built_at_[i]).squaredNorm() >= hs2) mover_[i] = 1, movers_.push_back(i);
+  if (movers_.size() * 10 > static_cast<std::size_t>(n)) return false;
+  std::sort(movers_.begin(), movers_.end());
+  const long nm = static_cast<long>(movers_.size());
+  mover_points_.resize(nm);
+  for (long k = 0; k < nm; ++k) mover_at_[movers_[k]] = mover_points_[k] = positions[movers_[k]];
+  mover_search_->index(mover_points_);
+  // A list that must change lies within r_e + skin of a mover now, or of
+  // where a new mover was at the build (it moved less than skin/2 + a
+  // step's 0.25 l0 since): within 2 (r_e + skin) of the movers' box.
+  Vec2 lo = mover_points_[0], hi = mover_points_[0];
+  for (const Vec2& p : mover_points_) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  lo.array() -= 2 * radius_, hi.array() += 2 * radius_;
+  const int cap = neighbours_.capacity;
+  const int threads = omp_get_max_threads();
+  if (static_cast<int>(refresh_scratch_.size()) < threads) refresh_scratch_.resize(threads);
+  int overflow = 0;
+#pragma omp parallel reduction(+ : overflow)
+  {
+    auto& cand = refresh_scratch_[omp_get_thread_num()];
+    // The others: drop movers from their lists, then list the movers now.
+#pragma omp for schedule(dynamic, 256)
+    for (long i = 0; i < n; ++i) {
+      if (mover_[i]) continue;
+      const Vec2& a = built_at_[i];
+      if (!touches_[i] && !(a.x() > lo.x() && a.x() < hi.x() && a.y() > lo.y() && a.y() < hi.y())) continue;
+      int* dst = neighbours_.index.data() + static_cast<std::size_t>(i) * cap;
+      int m = 0;
+      for (int k = 0; k < neighbours_.count[i]; ++k)
+        if (!mover_[dst[k]]) dst[m++] = dst[k];
+      cand.clear();
+      mover_search_->query(a, radius_, cand);
+      if (m + static_cast<int>(cand.size()) > cap) {
+        ++overflow;
+        continue;
+      }
+      const int kept = m;
+      std::sort(cand.begin(), cand.end());
+      for (int k : cand) dst[m++] = movers_[k];
+      std::inplace_merge(dst, dst + kept, dst + m);  // in index order, as built
+      neighbours_.count[i] = m;
+      touches_[i] = !cand.empty();
+    }
+    // The movers: the others where the full build indexed them, then the movers now.
+#pragma omp for schedule(dynamic, 16)
+    for (long k = 0; k < nm; ++k) {
+      const long i = movers_[k];
+      int* dst = neighbours_.index.data() + static_cast<std::size_t>(i) * cap;
+      int m = 0;
+      cand.clear();
+      search_->query(positions[i], radius_, cand);
+      for (int j : cand) {
+        if (mover_[j]) continue;  // stale in that index
+        if (m < cap) dst[m] = j;
+        ++m;
+      }
+      cand.clear();
+      mover_search_->query(positions[i], radius_, cand);
+      for (int q : cand) {
+        if (q == k) continue;
+        if (m < cap) dst[m] = movers_[q];
+        ++m;
+      }
+      if (m > cap) ++overflow;
+      neighbours_.count[i] = std::min(m, cap);
+      std::sort(dst, dst + neighbours_.count[i]);
+    }
+  }
+  if (overflow) return false;
+  ++refreshes_;
+  return true;
+}
+
+// near_ of particle i: its list cut to r < r_e at r, for the passes of one
+// configuration, made by that configuration's first pass. The others then
+// neither test the skin's pairs nor mispredict on them.
+std::span<const int> Solver::cut_to_support(std::span<const Vec2> r, long i) {
+  const double re2 = context_.re * context_.re;
+  int* dst = near_.index.data() + static_cast<std::size_t>(i) * near_.capacity;
+  int m = 0;
+  for (int j : neighbours_.of(i))
+    if ((r[j] - r[i]).squaredNorm() < re2) dst[m++] = j;
+  near_.count[i] = m;
+  return {dst, static_cast<std::size_t>(m)};
 }
 
 void Solver::move_bodies(double t_new) {
@@ -556,13 +692,26 @@ void Solver::move_bodies(double t_new) {
 // The time step, method.md §7.
 
 void Solver::step() {
+  using clock = std::chrono::steady_clock;
+  auto t = clock::now();
+  auto lap = [&t](double& phase) {
+    const auto now = clock::now();
+    phase += std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
   const double t_new = time_ + dt_;
   move_bodies(t_new);  // wall velocity over the step, body positions at t^{k+1}
+  lap(phases_.bodies);
   update_neighbours(particles_.position);
+  lap(phases_.neighbours);
   predictor();                  // 1-2: v*, r*
+  lap(phases_.viscosity);
   update_neighbours(r_star_);   // lists valid at r* (rebuilt if the skin is used up)
+  lap(phases_.neighbours);
   pressure_at_predicted(true);  // 3: n*, EOS, surface test, wall pressure
+  lap(phases_.density_surface);
   corrector();                  // 4-5: v^{k+1}, r^{k+1}
+  lap(phases_.pressure_gradient);
   time_ = t_new;
   ++steps_;
 }
@@ -574,23 +723,19 @@ void Solver::predictor() {
   const auto& v = particles_.velocity;
   const Vec2 gravity(0.0, -case_.g);
   const double lap = 2.0 * kDim / (lattice_.lambda * lattice_.n0);
-  const double re2 = context_.re * context_.re;
   const Kernel& kernel = *kernel_;
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
+    const auto near = cut_to_support(r, i);
     if (particles_.kind[i] != Kind::fluid) {
       accel_[i].setZero();
       continue;
     }
     Vec2 sum = Vec2::Zero();
-    for (int j : neighbours_.of(i)) {
-      const double d2 = (r[j] - r[i]).squaredNorm();
-      if (d2 >= re2) continue;
-      sum += (v[j] - v[i]) * kernel.w2(d2);
-    }
+    for (int j : near) sum += (v[j] - v[i]) * kernel.w2((r[j] - r[i]).squaredNorm());
     accel_[i] = case_.nu * lap * sum + gravity;
   }
-  const Configuration conf{r, particles_.kind, particles_.number_density, neighbours_, kernel, lattice_};
+  const Configuration conf{r, particles_.kind, particles_.number_density, near_, kernel, lattice_};
   for (const auto& s : stabilisers_) s->add_acceleration(conf, v, accel_);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
@@ -603,7 +748,7 @@ void Solver::predictor() {
 // 3. n* at r*, p from the EOS, then the surface test sets p = 0.
 void Solver::pressure_at_predicted(bool evolve) {
   const long n = static_cast<long>(particles_.size());
-  const double re2 = context_.re * context_.re, c = context_.sound_speed;
+  const double c = context_.sound_speed;
   const Kernel& kernel = *kernel_;
   auto& p = particles_.pressure;
   auto& n_eos = particles_.number_density;
@@ -613,14 +758,11 @@ void Solver::pressure_at_predicted(bool evolve) {
   for (long i = 0; i < n; ++i) {
     // Each neighbour counts with its volume in l0^2 (1 on the lattice).
     double sum = 0;
-    for (int j : neighbours_.of(i)) {
-      const double d2 = (r_star_[j] - r_star_[i]).squaredNorm();
-      if (d2 < re2) sum += volume[j] * kernel.w2(d2);
-    }
+    for (int j : cut_to_support(r_star_, i)) sum += volume[j] * kernel.w2((r_star_[j] - r_star_[i]).squaredNorm());
     n_star_[i] = sum * inv_l0_2;
     if (!evolver_ || particles_.kind[i] != Kind::fluid) n_eos[i] = n_star_[i];
   }
-  const Configuration conf{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_};
+  const Configuration conf{r_star_, particles_.kind, n_star_, near_, kernel, lattice_};
   if (evolver_ && evolve) evolver_->evolve_number_density(conf, v_star_, dt_, n_eos);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i)
@@ -647,7 +789,7 @@ void Solver::corrector() {
   const auto& p = particles_.pressure;
   auto& r = particles_.position;
   auto& v = particles_.velocity;
-  const Configuration at_star{r_star_, particles_.kind, n_star_, neighbours_, kernel, lattice_, particles_.volume};
+  const Configuration at_star{r_star_, particles_.kind, n_star_, near_, kernel, lattice_, particles_.volume};
   const bool local_density = case_.momentum_density == "local";
   const double c = context_.sound_speed;
   const double max_jump2 = case_.l0 * case_.l0;

@@ -1,10 +1,7 @@
-// Neighbour lists from a nanoflann kd-tree (nanoflann 1.4 API), queried in
-// parallel; each list is sorted by index so the passes walk memory in order.
+// Neighbour queries from a nanoflann kd-tree (nanoflann 1.4 API).
 #include <nanoflann.hpp>
-#include <omp.h>
 
-#include <algorithm>
-#include <cmath>
+#include <memory>
 
 #include "mpe/neighbour_search.hpp"
 #include "mpe/registry.hpp"
@@ -27,49 +24,33 @@ class KdTree final : public NeighbourSearch {
  public:
   explicit KdTree(int leaf_size) : leaf_size_(leaf_size) {}
 
-  void build(std::span<const Vec2> positions, double radius, NeighbourList& out) override {
-    cloud_.p = positions;
-    Tree tree(2, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size_));
-    tree.buildIndex();
-    const long n = static_cast<long>(positions.size());
-    const int threads = omp_get_max_threads();
-    if (static_cast<int>(scratch_.size()) < threads) scratch_.resize(threads);
-    out.count.resize(n);
-    if (out.capacity == 0) out.capacity = 32;
-    for (;;) {
-      out.index.resize(static_cast<std::size_t>(n) * out.capacity);
-      int overflow = 0;
-#pragma omp parallel reduction(max : overflow)
-      {
-        auto& hits = scratch_[omp_get_thread_num()];
-        nanoflann::SearchParams params;
-        params.sorted = false;
-#pragma omp for schedule(static)
-        for (long i = 0; i < n; ++i) {
-          const double q[2] = {positions[i].x(), positions[i].y()};
-          hits.clear();
-          tree.radiusSearch(q, radius * radius, hits, params);  // squared radius in 1.4
-          int c = 0;
-          int* dst = out.index.data() + static_cast<std::size_t>(i) * out.capacity;
-          for (const auto& h : hits) {
-            if (static_cast<long>(h.first) == i || h.second >= radius * radius) continue;
-            if (c < out.capacity) dst[c] = static_cast<int>(h.first);
-            ++c;
-          }
-          if (c > out.capacity) overflow = std::max(overflow, c);
-          out.count[i] = std::min(c, out.capacity);
-          std::sort(dst, dst + out.count[i]);
-        }
+  void index(std::span<const Vec2> points) override {
+    cloud_.p = points;
+    tree_ = std::make_unique<Tree>(2, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size_));
+    tree_->buildIndex();
+  }
+
+  void query(const Vec2& q, double radius, std::vector<int>& out) const override {
+    // Straight into `out`: no list of (index, distance) pairs to copy from.
+    struct Collect {
+      double radius;  // squared, as nanoflann 1.4 passes distances
+      std::vector<int>& out;
+      std::size_t size() const { return out.size(); }
+      bool full() const { return true; }
+      bool addPoint(double d2, std::size_t j) {
+        if (d2 < radius) out.push_back(static_cast<int>(j));
+        return true;
       }
-      if (overflow == 0) return;
-      out.capacity = overflow + overflow / 4 + 4;  // rare: grow and redo
-    }
+      double worstDist() const { return radius; }
+    } collect{radius * radius, out};
+    const double xy[2] = {q.x(), q.y()};
+    tree_->radiusSearchCustomCallback(xy, collect, nanoflann::SearchParams());
   }
 
  private:
   int leaf_size_;
   Cloud cloud_;
-  std::vector<std::vector<std::pair<std::size_t, double>>> scratch_;
+  std::unique_ptr<Tree> tree_;
 };
 
 }  // namespace

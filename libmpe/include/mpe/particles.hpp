@@ -58,7 +58,8 @@ struct Particles {
 };
 
 // Neighbour lists, fixed stride: the neighbours of i are
-// index[i * capacity .. i * capacity + count[i]), sorted by index, j != i.
+// index[i * capacity .. i * capacity + count[i]), j != i, in no particular
+// (but a deterministic) order.
 // They may include particles slightly beyond r_e (a skin); every pass checks r < r_e.
 struct NeighbourList {
   int capacity = 0;

@@ -18,6 +18,17 @@ struct ParticleCounts {
   std::size_t fluid = 0, wall = 0, dummy = 0, msd = 0, total = 0;
 };
 
+// Wall seconds spent in each phase of step() since the last reset, for the
+// benchmark (the clock is read a few times a step, nothing per particle).
+struct PhaseSeconds {
+  double neighbours = 0;        // the skin test and list rebuilds
+  double bodies = 0;            // moving the bodies (step 0)
+  double viscosity = 0;         // predictor: viscosity, gravity, stabilisers' accelerations (1-2)
+  double density_surface = 0;   // number density, EOS, surface test, wall pressure (3)
+  double pressure_gradient = 0; // corrector, and shifting stabilisers (4-5)
+  double total() const { return neighbours + bodies + viscosity + density_surface + pressure_gradient; }
+};
+
 class Solver {
  public:
   // Builds the scene and the plug-ins; throws CaseError on bad input, before
@@ -39,6 +50,11 @@ class Solver {
   const Kernel& kernel() const { return *kernel_; }
   ParticleCounts counts() const;
   long neighbour_builds() const { return builds_; }
+  // Refreshes of the movers' lists alone (see update_neighbours).
+  long list_refreshes() const { return refreshes_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+  const PhaseSeconds& phase_seconds() const { return phases_; }
+  void reset_phase_seconds() { phases_ = PhaseSeconds{}; }
   // Largest fluid speed at the end of the last step (m/s).
   double max_fluid_speed() const;
   // The time-step limits of method.md §7 for this case (s): the smallest of
@@ -62,6 +78,8 @@ class Solver {
   double row_compression(double ratio) const;
   void settle(double duration);
   void update_neighbours(std::span<const Vec2> positions);
+  bool refresh_lists(std::span<const Vec2> positions, double hs2);
+  std::span<const int> cut_to_support(std::span<const Vec2> r, long i);
   void move_bodies(double t_new);
   void predictor();
   void pressure_at_predicted(bool evolve);
@@ -72,6 +90,7 @@ class Solver {
   Lattice lattice_;
   std::unique_ptr<Kernel> kernel_;
   std::unique_ptr<NeighbourSearch> search_;
+  std::unique_ptr<NeighbourSearch> mover_search_;  // the movers alone, for refreshes
   std::unique_ptr<Boundary> boundary_;
   std::unique_ptr<FreeSurfaceDetector> detector_;
   std::vector<std::unique_ptr<Stabiliser>> stabilisers_;
@@ -85,12 +104,20 @@ class Solver {
   std::vector<Vec2> r_star_, v_star_, accel_, built_at_, shift_;
   std::vector<double> n_star_;
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
-  NeighbourList neighbours_;
+  NeighbourList neighbours_;  // r < r_e + skin, valid while the skin lasts
+  NeighbourList near_;        // cut to r < r_e at the configuration being computed
+  // Movers: particles that used up their skin since the full build (see update_neighbours).
+  std::vector<std::uint8_t> mover_, touches_;  // per particle: a mover; its list holds movers
+  std::vector<Vec2> mover_at_;                 // a mover's position at the last refresh
+  std::vector<int> movers_;                    // their indices, ascending
+  std::vector<Vec2> mover_points_;             // their positions, indexed by mover_search_
+  std::vector<std::vector<int>> refresh_scratch_;  // per thread
   mutable std::vector<std::pair<double, double>> compression_table_;  // (n / n0, s) of row_compression
   double radius_ = 0;  // list radius r_e + skin
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
   double settle_time_ = 0, surface_offset_ = 0;
-  long steps_ = 0, builds_ = 0;
+  long steps_ = 0, builds_ = 0, refreshes_ = 0;
+  PhaseSeconds phases_;
   bool damping_ = false;  // settling phase
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any
 };
