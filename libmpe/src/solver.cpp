@@ -116,6 +116,8 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
   n_star_.assign(n, 0.0);
 
+  for (const auto& s : stabilisers_) needs_velocity_gradient_ = needs_velocity_gradient_ || s->uses_velocity_gradient();
+  if (needs_velocity_gradient_) velocity_gradient_.assign(n, Mat2::Zero());
   for (const auto& s : stabilisers_)
     if (s->evolves_number_density()) {
       if (evolver_) throw CaseError("only one stabiliser may evolve the number density");
@@ -724,18 +726,29 @@ void Solver::predictor() {
   const Vec2 gravity(0.0, -case_.g);
   const double lap = 2.0 * kDim / (lattice_.lambda * lattice_.n0);
   const Kernel& kernel = *kernel_;
+  const auto& kind = particles_.kind;
+  const bool gradient = needs_velocity_gradient_;
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     const auto near = cut_to_support(r, i);
-    if (particles_.kind[i] != Kind::fluid) {
+    if (kind[i] != Kind::fluid) {
       accel_[i].setZero();
+      if (gradient) velocity_gradient_[i].setZero();
       continue;
     }
     Vec2 sum = Vec2::Zero();
-    for (int j : near) sum += (v[j] - v[i]) * kernel.w2((r[j] - r[i]).squaredNorm());
+    VelocityGradientSum grad;  // for the stabilisers, over fluid pairs
+    for (int j : near) {
+      const Vec2 rji = r[j] - r[i], vji = v[j] - v[i];
+      const double d2 = rji.squaredNorm(), w = kernel.w2(d2);
+      sum += vji * w;
+      if (gradient && kind[j] == Kind::fluid) grad.add(rji, d2, w, vji);
+    }
     accel_[i] = case_.nu * lap * sum + gravity;
+    if (gradient) velocity_gradient_[i] = grad.gradient(lattice_.n0);
   }
-  const Configuration conf{r, particles_.kind, particles_.number_density, near_, kernel, lattice_};
+  Configuration conf{r, particles_.kind, particles_.number_density, near_, kernel, lattice_};
+  if (gradient) conf.velocity_gradient = velocity_gradient_;
   for (const auto& s : stabilisers_) s->add_acceleration(conf, v, accel_);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {

@@ -21,6 +21,8 @@ class ArtificialViscosity final : public Stabiliser {
   ArtificialViscosity(double alpha, bool all_pairs, Walls walls, bool reconstruct, double c)
       : alpha_(alpha), all_pairs_(all_pairs), walls_(walls), reconstruct_(reconstruct), c_(c) {}
 
+  bool uses_velocity_gradient() const override { return reconstruct_; }
+
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,
                         std::span<Vec2> accel) const override {
     const long n = static_cast<long>(conf.position.size());
@@ -28,7 +30,7 @@ class ArtificialViscosity final : public Stabiliser {
     const double eps = 0.01 * re * re;
     const double k = alpha_ * c_ * re / conf.lattice.n0;
     const auto& r = conf.position;
-    if (reconstruct_) fluid_velocity_gradients(conf, v, grad_);
+    const std::span<const Mat2> grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_) : std::span<const Mat2>();
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (conf.kind[i] != Kind::fluid) continue;
@@ -41,7 +43,7 @@ class ArtificialViscosity final : public Stabiliser {
         const double d2 = rji.squaredNorm();
         if (d2 >= re * re) continue;
         Vec2 vji = v[j] - v[i];
-        if (reconstruct_) vji -= (conf.kind[j] == Kind::fluid ? 0.5 * (grad_[i] + grad_[j]) : grad_[i]) * rji;
+        if (reconstruct_) vji -= (conf.kind[j] == Kind::fluid ? 0.5 * (grad[i] + grad[j]) : grad[i]) * rji;
         const double vr = vji.dot(rji);
         if (vr >= 0 && !all_pairs_) continue;
         sum += vr / (d2 + eps) / d2 * conf.kernel.w2(d2) * rji;
@@ -56,7 +58,7 @@ class ArtificialViscosity final : public Stabiliser {
   Walls walls_;
   bool reconstruct_;
   double c_;
-  mutable std::vector<Mat2> grad_;  // scratch, sized on the first step
+  mutable std::vector<Mat2> grad_;  // scratch, when the configuration has none
 };
 
 }  // namespace

@@ -30,12 +30,14 @@ class FilteredViscosity final : public Stabiliser {
  public:
   FilteredViscosity(double nu, bool reconstruct, bool noslip) : nu_(nu), reconstruct_(reconstruct), noslip_(noslip) {}
 
+  bool uses_velocity_gradient() const override { return reconstruct_; }
+
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,
                         std::span<Vec2> accel) const override {
     const long n = static_cast<long>(conf.position.size());
     const double re2 = conf.kernel.re() * conf.kernel.re(), n0 = conf.lattice.n0;
     const auto& r = conf.position;
-    if (reconstruct_) fluid_velocity_gradients(conf, v, grad_);
+    const std::span<const Mat2> grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_) : std::span<const Mat2>();
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
@@ -48,7 +50,7 @@ class FilteredViscosity final : public Stabiliser {
         const double d2 = rji.squaredNorm();
         if (d2 >= re2) continue;
         Vec2 dv = v[j] - v[i];
-        if (fluid && reconstruct_) dv -= 0.5 * (grad_[i] + grad_[j]) * rji;
+        if (fluid && reconstruct_) dv -= 0.5 * (grad[i] + grad[j]) * rji;
         sum += dv * conf.kernel.w2(d2);
       }
       accel[i] += k * sum;
@@ -59,7 +61,7 @@ class FilteredViscosity final : public Stabiliser {
   double nu_;
   bool reconstruct_;
   bool noslip_;
-  mutable std::vector<Mat2> grad_;  // scratch, sized on the first step
+  mutable std::vector<Mat2> grad_;  // scratch, when the configuration has none
 };
 
 }  // namespace

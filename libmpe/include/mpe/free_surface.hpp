@@ -17,6 +17,10 @@ struct Configuration {
   // Particle volumes (m^2; empty: every particle l0^2). The pressure gradient
   // weights each neighbour by volume / l0^2, as the number density does.
   std::span<const double> volume = {};
+  // In the predictor, when a stabiliser asks for it (uses_velocity_gradient):
+  // each fluid particle's velocity_gradient over its fluid neighbours
+  // (operators.hpp), zero for the others; empty otherwise.
+  std::span<const Mat2> velocity_gradient = {};
 };
 
 class FreeSurfaceDetector {

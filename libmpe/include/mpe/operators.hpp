@@ -71,34 +71,51 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
 // exact for a linear field; over fluid neighbours only, or over every
 // neighbour with its (prescribed) velocity. Zero where D_i is singular, by
 // the pressure gradient's rule (det of (d / n0) D_i < 0.01, or fewer than 4 neighbours).
-inline Mat2 velocity_gradient(const Configuration& c, std::span<const Vec2> v, std::size_t i, bool fluid_only) {
-  const double re2 = c.kernel.re() * c.kernel.re();
+// The sums are a struct so that a pass that reads the same pairs for
+// something else (the solver's viscosity) can accumulate them on the way.
+struct VelocityGradientSum {
   Mat2 G = Mat2::Zero(), D = Mat2::Zero();
   int count = 0;
+  void add(const Vec2& rji, double r2, double w, const Vec2& vji) {
+    const double w_r2 = w / r2;
+    G += w_r2 * vji * rji.transpose();
+    D += w_r2 * rji * rji.transpose();
+    ++count;
+  }
+  Mat2 gradient(double n0) const {
+    const double scale = 2.0 / n0, det = D(0, 0) * D(1, 1) - D(0, 1) * D(1, 0);
+    if (count < 4 || scale * scale * det < 0.01) return Mat2::Zero();
+    Mat2 inverse;
+    inverse << D(1, 1), -D(0, 1), -D(1, 0), D(0, 0);
+    return G * inverse / det;
+  }
+};
+
+inline Mat2 velocity_gradient(const Configuration& c, std::span<const Vec2> v, std::size_t i, bool fluid_only) {
+  const double re2 = c.kernel.re() * c.kernel.re();
+  VelocityGradientSum sum;
   for (int j : c.neighbours.of(i)) {
     if (fluid_only && c.kind[j] != Kind::fluid) continue;
     const Vec2 rji = c.position[j] - c.position[i];
     const double r2 = rji.squaredNorm();
     if (r2 >= re2) continue;
-    const double w_r2 = c.kernel.w2(r2) / r2;
-    G += w_r2 * (v[j] - v[i]) * rji.transpose();
-    D += w_r2 * rji * rji.transpose();
-    ++count;
+    sum.add(rji, r2, c.kernel.w2(r2), v[j] - v[i]);
   }
-  const double scale = 2.0 / c.lattice.n0, det = D(0, 0) * D(1, 1) - D(0, 1) * D(1, 0);
-  if (count < 4 || scale * scale * det < 0.01) return Mat2::Zero();
-  Mat2 inverse;
-  inverse << D(1, 1), -D(0, 1), -D(1, 0), D(0, 0);
-  return G * inverse / det;
+  return sum.gradient(c.lattice.n0);
 }
 
 // velocity_gradient of every fluid particle over its fluid neighbours (zero
-// for the others), into grad (resized to the particle count).
-inline void fluid_velocity_gradients(const Configuration& c, std::span<const Vec2> v, std::vector<Mat2>& grad) {
+// for the others): the configuration's own when the solver computed them
+// (Configuration::velocity_gradient), else computed into scratch.
+inline std::span<const Mat2> fluid_velocity_gradients(const Configuration& c, std::span<const Vec2> v,
+                                                      std::vector<Mat2>& scratch) {
+  if (!c.velocity_gradient.empty()) return c.velocity_gradient;
   const long n = static_cast<long>(c.position.size());
-  grad.resize(n);
+  scratch.resize(n);
 #pragma omp parallel for schedule(static)
-  for (long i = 0; i < n; ++i) grad[i] = c.kind[i] == Kind::fluid ? velocity_gradient(c, v, i, true) : Mat2::Zero();
+  for (long i = 0; i < n; ++i)
+    scratch[i] = c.kind[i] == Kind::fluid ? velocity_gradient(c, v, i, true) : Mat2::Zero();
+  return scratch;
 }
 
 }  // namespace mpe

@@ -103,6 +103,8 @@ class Solver {
   // scratch, sized once
   std::vector<Vec2> r_star_, v_star_, accel_, built_at_, shift_;
   std::vector<double> n_star_;
+  std::vector<Mat2> velocity_gradient_;  // at r^k, when a stabiliser uses it
+  bool needs_velocity_gradient_ = false;
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
   NeighbourList neighbours_;  // r < r_e + skin, valid while the skin lasts
   NeighbourList near_;        // cut to r < r_e at the configuration being computed

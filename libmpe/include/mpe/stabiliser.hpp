@@ -16,6 +16,9 @@ class Stabiliser {
   // to accel[i] for fluid particles. velocity holds v^k (walls: prescribed).
   virtual void add_acceleration(const Configuration&, std::span<const Vec2> /*velocity*/,
                                 std::span<Vec2> /*accel*/) const {}
+  // True if add_acceleration reads the fluid velocity gradient: the solver
+  // then computes it in its own viscosity pass (Configuration::velocity_gradient).
+  virtual bool uses_velocity_gradient() const { return false; }
   // After the corrector (step 5): displace fluid particles (m) to keep the
   // distribution regular. free_surface flags are those of the corrector.
   virtual void shift(const Configuration&, std::span<const Vec2> /*velocity*/,
