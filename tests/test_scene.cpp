@@ -12,7 +12,7 @@
 using namespace mpe;
 
 namespace {
-Case tank(double re_over_l0 = 3.1, const char* lattice = "staggered") {
+Case tank(double re_over_l0 = 3.1, const char* lattice = "staggered", double length = 0.1) {
   Case c;
   c.lattice = lattice;
   c.depth = 0.04;
@@ -20,8 +20,17 @@ Case tank(double re_over_l0 = 3.1, const char* lattice = "staggered") {
   c.re_over_l0 = re_over_l0;
   c.start = "lattice";
   c.settle_time = 0;  // the initial lattice itself
-  c.add_tank(0.0, 0.1, 0.06);
+  c.add_tank(0.0, length, 0.06);
   return c;
+}
+
+// Lee's semi-elliptical bump, started at once at `speed` (m/s).
+void add_bump(Case& c, double x_center, double speed) {
+  BodySpec b;
+  b.x_center = x_center;
+  b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
+  b.motion = {"instantaneous", Params("body.0.motion").set("speed", speed)};
+  c.bodies.push_back(b);
 }
 }  // namespace
 
@@ -66,11 +75,7 @@ TEST_CASE("the surface test flags the top layer only on a flat lattice", "[scene
 
 TEST_CASE("bodies are body-fitted and displace the fluid", "[scene][msd]") {
   Case c = tank();
-  BodySpec b;
-  b.x_center = 0.05;
-  b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
-  b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.5)};
-  c.bodies.push_back(b);
+  add_bump(c, 0.05, 0.5);
   Solver s(c);
   const auto& p = s.particles();
   std::size_t msd = 0;
@@ -161,15 +166,8 @@ TEST_CASE("neighbour lists hold every pair within r_e while a body moves (refres
   // those particles' lists are refreshed alone (update_neighbours). At every
   // step the lists at r^k must still hold every pair closer than r_e, each
   // once, symmetrically.
-  Case c = tank();
-  c.walls.clear();
-  c.fluid.clear();
-  c.add_tank(0.0, 0.2, 0.06);
-  BodySpec b;
-  b.x_center = 0.06;
-  b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
-  b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.6)};
-  c.bodies.push_back(b);
+  Case c = tank(3.1, "staggered", 0.2);
+  add_bump(c, 0.06, 0.6);
   Solver s(c);
   // r^{k+1} differs from r* (where the lists were last checked) by the
   // pressure correction dt^2 grad p / rho, far below 0.02 l0.
