@@ -112,7 +112,7 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   mover_.assign(n, 0);
   touches_.assign(n, 0);
   mover_at_.assign(n, Vec2::Zero());
-  movers_.reserve(n / 10 + 1);
+  movers_.reserve(n);  // never reallocated in the time loop
   mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
   n_star_.assign(n, 0.0);
 
