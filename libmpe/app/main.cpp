@@ -78,17 +78,18 @@ struct Args {
   int threads = 0;
 };
 
-int parse_threads(const std::string& s) {
+// An integer option's value in [lo, hi], or a BadArgument naming the option.
+int parse_integer(const std::string& name, const std::string& s, long lo, long hi, const char* note = "") {
   std::size_t used = 0;
-  long n = -1;
+  long n = lo - 1;
   try {
     n = std::stol(s, &used);
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != s.size() || s.empty() || n < 0 || n > 4096)
-    throw BadArgument{"--threads expects an integer in [0, 4096] (0: OpenMP default), got '" + s +
-                      "'"};
+  if (used != s.size() || s.empty() || n < lo || n > hi)
+    throw BadArgument{name + " expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]" +
+                      note + ", got '" + s + "'"};
   return static_cast<int>(n);
 }
 
@@ -119,7 +120,7 @@ Args parse_run(const std::vector<std::string>& args) {
       if (v->empty()) throw BadArgument{"--out expects a directory"};
       a.out = *v;
     } else if (auto v = option_value("--threads")) {
-      a.threads = parse_threads(*v);
+      a.threads = parse_integer("--threads", *v, 0, 4096, " (0: OpenMP default)");
     } else if (auto v = option_value("--set")) {
       check_override(*v);
       a.overrides.push_back(*v);
@@ -214,19 +215,6 @@ int bench(const std::vector<std::string>& args) {
   fs::path file = "cases/lee_fr101.toml";
   std::vector<std::string> overrides;
   mpe::BenchOptions o;
-  auto integer = [](const std::string& name, const std::string& v, long lo, long hi) {
-    std::size_t used = 0;
-    long n = lo - 1;
-    try {
-      n = std::stol(v, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != v.size() || n < lo || n > hi)
-      throw BadArgument{name + " expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                        "], got '" + v + "'"};
-    return static_cast<int>(n);
-  };
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& arg = args[i];
     auto value = [&]() -> std::string {
@@ -237,16 +225,16 @@ int bench(const std::vector<std::string>& args) {
       std::fputs(usage, stdout);
       std::exit(0);
     } else if (arg == "--steps") {
-      o.steps = integer("--steps", value(), 1, 1'000'000);
+      o.steps = parse_integer("--steps", value(), 1, 1'000'000);
     } else if (arg == "--blocks") {
-      o.blocks = integer("--blocks", value(), 1, 100);
+      o.blocks = parse_integer("--blocks", value(), 1, 100);
     } else if (arg == "--threads") {
       const std::string list = value();
       o.threads.clear();
       std::size_t start = 0;
       while (start <= list.size()) {
         const auto comma = std::min(list.find(',', start), list.size());
-        o.threads.push_back(integer("--threads", list.substr(start, comma - start), 1, 4096));
+        o.threads.push_back(parse_integer("--threads", list.substr(start, comma - start), 1, 4096));
         start = comma + 1;
       }
     } else if (arg == "--set") {

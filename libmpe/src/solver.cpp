@@ -116,8 +116,8 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
   n_star_.assign(n, 0.0);
 
-  for (const auto& s : stabilisers_) needs_velocity_gradient_ = needs_velocity_gradient_ || s->uses_velocity_gradient();
-  if (needs_velocity_gradient_) velocity_gradient_.assign(n, Mat2::Zero());
+  for (const auto& s : stabilisers_)
+    if (s->uses_velocity_gradient()) velocity_gradient_.assign(n, Mat2::Zero());
   for (const auto& s : stabilisers_)
     if (s->evolves_number_density()) {
       if (evolver_) throw CaseError("only one stabiliser may evolve the number density");
@@ -549,11 +549,12 @@ void Solver::update_neighbours(std::span<const Vec2> positions) {
   if (!rebuild) {
 #pragma omp parallel for reduction(+ : refresh)
     for (long i = 0; i < n; ++i) {
-      const Vec2& since = mover_[i] ? mover_at_[i] : built_at_[i];
-      refresh += (positions[i] - since).squaredNorm() >= hs2;
+      const bool moved = (positions[i] - (mover_[i] ? mover_at_[i] : built_at_[i])).squaredNorm() >= hs2;
+      if (moved && !mover_[i]) mover_[i] = 2;  // a new mover, listed by refresh_lists
+      refresh += moved;
     }
     if (refresh == 0) return;
-    rebuild = !refresh_lists(positions, hs2);
+    rebuild = !refresh_lists(positions);
   }
   if (!rebuild) return;
   std::copy(positions.begin(), positions.end(), built_at_.begin());  // the index reads these
@@ -570,10 +571,10 @@ void Solver::update_neighbours(std::span<const Vec2> positions) {
 // The movers' part of the lists, see update_neighbours. False when a full
 // rebuild is due instead: the movers are over a tenth of the particles, or
 // a list outgrew its capacity.
-bool Solver::refresh_lists(std::span<const Vec2> positions, double hs2) {
+bool Solver::refresh_lists(std::span<const Vec2> positions) {
   const long n = static_cast<long>(positions.size());
   for (long i = 0; i < n; ++i)
-    if (!mover_[i] && (positions[i] - built_at_[i]).squaredNorm() >= hs2) mover_[i] = 1, movers_.push_back(i);
+    if (mover_[i] == 2) mover_[i] = 1, movers_.push_back(static_cast<int>(i));
   if (movers_.size() * 10 > static_cast<std::size_t>(n)) return false;
   std::sort(movers_.begin(), movers_.end());
   const long nm = static_cast<long>(movers_.size());
@@ -727,7 +728,7 @@ void Solver::predictor() {
   const double lap = 2.0 * kDim / (lattice_.lambda * lattice_.n0);
   const Kernel& kernel = *kernel_;
   const auto& kind = particles_.kind;
-  const bool gradient = needs_velocity_gradient_;
+  const bool gradient = !velocity_gradient_.empty();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     const auto near = cut_to_support(r, i);

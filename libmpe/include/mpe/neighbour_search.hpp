@@ -22,10 +22,10 @@ class NeighbourSearch {
   virtual void query(const Vec2& q, double radius, std::vector<int>& out) const = 0;
 
   // Indexes `positions` and fills `out` with, for every particle i, all
-  // j != i with |r_j - r_i| < radius. Queries go by cells of half the
-  // radius: one query per cell, which each of its particles then filters
-  // (a third as many queries, and the particles of a cell list their
-  // neighbours in one order, which the passes then walk). Grows
+  // j != i with |r_j - r_i| < radius, sorted by j (the passes walk memory
+  // in order: measured, unsorted lists made them twice as slow). Queries go
+  // by cells of half the radius: one query per cell, which each of its
+  // particles then filters (a third as many queries). Grows
   // out.capacity when needed; otherwise allocates nothing beyond what a
   // previous call held.
   void build(std::span<const Vec2> positions, double radius, NeighbourList& out);

@@ -58,8 +58,7 @@ struct Particles {
 };
 
 // Neighbour lists, fixed stride: the neighbours of i are
-// index[i * capacity .. i * capacity + count[i]), j != i, in no particular
-// (but a deterministic) order.
+// index[i * capacity .. i * capacity + count[i]), sorted by index, j != i.
 // They may include particles slightly beyond r_e (a skin); every pass checks r < r_e.
 struct NeighbourList {
   int capacity = 0;

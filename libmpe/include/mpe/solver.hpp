@@ -78,7 +78,7 @@ class Solver {
   double row_compression(double ratio) const;
   void settle(double duration);
   void update_neighbours(std::span<const Vec2> positions);
-  bool refresh_lists(std::span<const Vec2> positions, double hs2);
+  bool refresh_lists(std::span<const Vec2> positions);
   std::span<const int> cut_to_support(std::span<const Vec2> r, long i);
   void move_bodies(double t_new);
   void predictor();
@@ -103,8 +103,7 @@ class Solver {
   // scratch, sized once
   std::vector<Vec2> r_star_, v_star_, accel_, built_at_, shift_;
   std::vector<double> n_star_;
-  std::vector<Mat2> velocity_gradient_;  // at r^k, when a stabiliser uses it
-  bool needs_velocity_gradient_ = false;
+  std::vector<Mat2> velocity_gradient_;  // at r^k; empty unless a stabiliser uses it
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
   NeighbourList neighbours_;  // r < r_e + skin, valid while the skin lasts
   NeighbourList near_;        // cut to r < r_e at the configuration being computed
