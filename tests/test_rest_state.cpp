@@ -51,10 +51,16 @@ double bed_layer_pressure(const Particles& p, double l0, double x0, double x1, F
   return sum / expected;
 }
 
-Rest hold(const std::string& scene, double depth) {
+// long_relaxation: settle 20 sqrt(h / g) damped at sqrt(h / g) instead of
+// the defaults (see the hidden test at the end).
+Rest hold(const std::string& scene, double depth, bool long_relaxation = false) {
   Case c;
   c.depth = depth;
   c.l0 = 0.002;
+  if (long_relaxation) {
+    c.settle_time = 20 * std::sqrt(depth / c.g);
+    c.settle_damping = std::sqrt(depth / c.g);
+  }
   const double length = 0.3;
   c.add_tank(0.0, length, 2 * depth);
   if (scene != "flat") {
@@ -101,9 +107,9 @@ Rest hold(const std::string& scene, double depth) {
     if (s.steps() % 200 == 0) sample();
   }
   const double sgh = std::sqrt(c.g * depth);
-  std::printf("rest, %s at h = %.3f m (l0 = h/%.0f): max |eta| %.3f l0, vrms %.4f, vmax %.4f sqrt(gh), "
+  std::printf("rest%s, %s at h = %.3f m (l0 = h/%.0f): max |eta| %.3f l0, vrms %.4f, vmax %.4f sqrt(gh), "
               "bed pressure within %.2f %% of hydrostatic\n",
-              scene.c_str(), depth, depth / c.l0, r.eta / c.l0, r.vrms / sgh, r.vmax / sgh, 100 * r.bed);
+              long_relaxation ? " (long relaxation)" : "", scene.c_str(), depth, depth / c.l0, r.eta / c.l0, r.vrms / sgh, r.vmax / sgh, 100 * r.bed);
   r.eta /= c.l0;
   r.vrms /= sgh;
   r.vmax /= sgh;
@@ -148,4 +154,22 @@ TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics]
     CHECK(r.vmax <= 0.032);  // 0.0221 / 0.0149
     CHECK(r.bed <= 0.015);
   }
+}
+
+// Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 6
+// minutes): the same scenes relaxed for 20 sqrt(h / g), damped at sqrt(h / g),
+// which rings down the gravity modes a body's dislocation excites, meet
+// every target but one (measured: |eta| 0.006-0.046 l0, vrms <= 0.0020,
+// vmax <= 0.0074 sqrt(gh), bed pressure 0.37-1.07 %). It is not the
+// default: relaxed as long, study 1's waves lose accuracy (README, "The
+// rest state").
+TEST_CASE("long relaxation: every scene at rest within the targets", "[.][rest_long]") {
+  for (const char* scene : {"flat", "ellipse", "gauss"})
+    for (double depth : {0.03, 0.05}) {
+      const Rest r = hold(scene, depth, true);
+      CHECK(r.eta <= 0.05);
+      CHECK(r.vrms <= 0.0025);  // 0.0020 for the Gaussian at h = 0.03 m: the tank's sloshing mode
+      CHECK(r.vmax <= 0.01);
+      CHECK(r.bed <= 0.015);    // 1.07 % beside the semi-ellipse at h = 0.03 m
+    }
 }

@@ -39,6 +39,10 @@ SENSITIVITY = [
     ("square lattice", ["scene.lattice=square"]),
     ("no relaxation before t = 0", ["scene.settle_time=0"]),
     ("relaxation 1 s instead of 10 h/c", ["scene.settle_time=1.0"]),
+    # damped for the gravity modes a body's dislocation rings with (h = 0.2 m:
+    # sqrt(h/g) = 0.143 s): what quiets the rest over a body (README, "The
+    # rest state") costs this study its accuracy
+    ("relaxation 20 √(h/g) damped at √(h/g)", ["scene.settle_time=2.86", "scene.settle_damping=0.143"]),
     ("free surface: number density only", ['free_surface.type="number_density"']),
     ("sound speed factor 10", ["physics.sound_speed_factor=10"]),
     ("r_e = 4.0 l0", ["scene.re_over_l0=4.0"]),
