@@ -76,7 +76,7 @@ class Solver {
   };
   void fill_column(double y_base, double y_lo, double y_hi, double min_volume, std::vector<Cell>& cells) const;
   double row_compression(double ratio) const;
-  void settle(double duration);
+  void settle(double duration, double tau);
   void update_neighbours(std::span<const Vec2> positions);
   bool refresh_lists(std::span<const Vec2> positions);
   std::span<const int> cut_to_support(std::span<const Vec2> r, long i);
