@@ -109,7 +109,8 @@ Rest hold(const std::string& scene, double depth, bool long_relaxation = false) 
   const double sgh = std::sqrt(c.g * depth);
   std::printf("rest%s, %s at h = %.3f m (l0 = h/%.0f): max |eta| %.3f l0, vrms %.4f, vmax %.4f sqrt(gh), "
               "bed pressure within %.2f %% of hydrostatic\n",
-              long_relaxation ? " (long relaxation)" : "", scene.c_str(), depth, depth / c.l0, r.eta / c.l0, r.vrms / sgh, r.vmax / sgh, 100 * r.bed);
+              long_relaxation ? " (long relaxation)" : "", scene.c_str(), depth, depth / c.l0, r.eta / c.l0,
+              r.vrms / sgh, r.vmax / sgh, 100 * r.bed);
   r.eta /= c.l0;
   r.vrms /= sgh;
   r.vmax /= sgh;
@@ -156,8 +157,8 @@ TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics]
   }
 }
 
-// Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 6
-// minutes): the same scenes relaxed for 20 sqrt(h / g), damped at sqrt(h / g),
+// Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 10
+// minutes on one core): the same scenes relaxed for 20 sqrt(h / g), damped at sqrt(h / g),
 // which rings down the gravity modes a body's dislocation excites, meet
 // every target but one (measured: |eta| 0.006-0.046 l0, vrms <= 0.0020,
 // vmax <= 0.0074 sqrt(gh), bed pressure 0.37-1.07 %). It is not the
