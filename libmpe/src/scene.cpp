@@ -15,12 +15,6 @@
 
 namespace mpe {
 
-namespace {
-
-std::string fmt(double x) { return to_string(Params::Value(x)); }
-
-}  // namespace
-
 // ---------------------------------------------------------------------------
 // Scene: walls as layers of the lattice (staggered or square), water filled
 // column by column to its surface, bodies fitted.
@@ -105,7 +99,8 @@ void Solver::build_scene() {
     }
     if (!(slope <= 1.0))
       throw CaseError("'" + ctx + ".mode' = \"deforming\" needs a bed shape with slopes up to 1; '" +
-                      case_.bodies[b].shape.type + "' reaches " + fmt(slope) + ": use mode = \"rigid\"");
+                      case_.bodies[b].shape.type + "' reaches " + to_string(Params::Value(slope)) +
+                      ": use mode = \"rigid\"");
     double x_min = 0, x_max = 0;  // travel over the run
     for (int k = 0; k <= 2000; ++k) {
       const double X = motions_[b]->displacement(case_.t_end * k / 2000.0);
@@ -148,7 +143,7 @@ void Solver::build_scene() {
       }
     }
     if (body_points.size() == first)
-      throw CaseError("body." + std::to_string(b) + " has no particles at l0 = " + fmt(l0) +
+      throw CaseError("body." + std::to_string(b) + " has no particles at l0 = " + to_string(Params::Value(l0)) +
                       ": it is too thin for a rigid body (a Gaussian needs amplitude > 3/4 l0); make l0 "
                       "smaller, or carry a smooth shape on the bed with mode = \"deforming\"");
   }
@@ -386,7 +381,7 @@ double Solver::surface_offset(const Solver& s) {
   }
   for (double v : {c.re_over_l0, depth / l0, cal.sound_speed_factor, c.gamma, c.courant, c.skin_over_l0,
                    c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
-    key += "|" + fmt(v);
+    key += "|" + to_string(Params::Value(v));
   static std::mutex mutex;
   static std::map<std::string, double> cache;  // offset / l0
   {

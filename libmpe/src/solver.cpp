@@ -113,6 +113,7 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   touches_.assign(n, 0);
   mover_at_.assign(n, Vec2::Zero());
   movers_.reserve(n);  // never reallocated in the time loop
+  mover_points_.reserve(n);
   mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
   n_star_.assign(n, 0.0);
 
