@@ -289,6 +289,8 @@ TEST_CASE("case file: errors name the key and the accepted range", "[case]") {
     REQUIRE_THROWS_WITH(parse_case(with("[physics]\nsound_speed_factor = 2\n")),
                         Contains("physics.sound_speed_factor") && Contains("2") &&
                             Contains("[5, 100]"));
+    REQUIRE_THROWS_WITH(parse_case(minimal_case, {"physics.min_pressure_weight=1.5"}),
+                        Contains("physics.min_pressure_weight") && Contains("1.5") && Contains("[0, 1]"));
     REQUIRE_THROWS_WITH(parse_case(minimal_case, {"scene.l0=0.02"}),
                         Contains("scene.l0") && Contains("(0, 0.01]"));
     REQUIRE_THROWS_WITH(parse_case(minimal_case, {"time.dt=1e-3"}),

@@ -140,6 +140,37 @@ TEST_CASE("pressure gradient weights neighbours by volume, as the number density
   CHECK(std::abs(g_weighted.x()) < 0.15 * std::abs(g_counted.x()));
 }
 
+TEST_CASE("the minimum pressure's error on a linear field scales with its weight", "[operators]") {
+  // A jittered lattice in a linear field: the correction matrix makes the
+  // plain form (weight 0) exact, and the minimum-pressure term adds
+  // lambda (p_i - p_min) D^-1 sum_j r_ji w / r^2, which an uneven spacing
+  // does not cancel: linear in lambda, the force water at rest over a body
+  // has to balance (README, "The rest state").
+  const int nx = 15, ny = 15;
+  Patch patch(nx, ny);
+  unsigned state = 12345;
+  auto jitter = [&state] {
+    state = state * 1103515245u + 12345u;
+    return 0.1 * (static_cast<double>((state >> 8) & 0xffff) / 65535.0 - 0.5);
+  };
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) patch.r[patch.at(i, j, ny)] = Vec2(i + jitter(), j + jitter());
+  PluginContext c;
+  auto search = Registry<NeighbourSearch>::instance().create("kdtree", Params("neighbours"), c);
+  search->build(patch.r, 3.1, patch.nb);
+  std::vector<double> p(patch.r.size());
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = 100.0 + 7.0 * patch.r[i].x() - 3.0 * patch.r[i].y();
+  const Vec2 exact(7.0, -3.0);
+  const auto mid = patch.at(7, 7, ny);
+  const Vec2 e0 = pressure_gradient(patch.conf(), p, mid, 0.0).gradient - exact;
+  const Vec2 e5 = pressure_gradient(patch.conf(), p, mid, 0.5).gradient - exact;
+  const Vec2 e1 = pressure_gradient(patch.conf(), p, mid, 1.0).gradient - exact;
+  INFO("error at weight 0: " << e0.transpose() << ", 0.5: " << e5.transpose() << ", 1: " << e1.transpose());
+  CHECK(e0.norm() < 1e-9);
+  CHECK(e1.norm() > 0.05);  // a 5 % jitter: of order 0.1 of |grad p| r_e / l0
+  CHECK((e5 - 0.5 * e1).norm() < 1e-9);
+}
+
 TEST_CASE("correction matrix is I in the bulk; fallback where it is singular", "[operators]") {
   const int nx = 15, ny = 15;
   Patch patch(nx, ny);

@@ -127,10 +127,10 @@ TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
     const Rest r = hold("flat", depth);
     CHECK(r.eta <= 0.05);
     CHECK(r.vrms <= 0.002);
-    // Target 0.01; measured 0.0080-0.0120, the particle where the surface
+    // Target 0.01; measured 0.0085-0.0116, the particle where the surface
     // meets a side wall (0.0065-0.0088 before the gradient weighted volumes).
     CHECK(r.vmax <= 0.015);
-    CHECK(r.bed <= 0.015);  // target 1 %; measured 0.55-0.86 %, low: the bottom rows sit on an uncompressed bed
+    CHECK(r.bed <= 0.015);  // target 1 %; measured 0.43-0.68 %, low: the bottom rows sit on an uncompressed bed
   }
 }
 
@@ -140,9 +140,9 @@ TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
 TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) {
     const Rest r = hold("ellipse", depth);
-    CHECK(r.eta <= 0.13);   // measured 0.071 / 0.086 l0
-    CHECK(r.vrms <= 0.005);  // 0.0032 / 0.0019
-    CHECK(r.vmax <= 0.032);  // 0.0214 / 0.0160
+    CHECK(r.eta <= 0.095);   // measured 0.064 / 0.059 l0 (0.071 / 0.086 with the paper's minimum pressure)
+    CHECK(r.vrms <= 0.004);  // 0.0027 / 0.0020
+    CHECK(r.vmax <= 0.028);  // 0.0190 / 0.0109
     CHECK(r.bed <= 0.015);
   }
 }
@@ -150,9 +150,9 @@ TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics]
 TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) {
     const Rest r = hold("gauss", depth);
-    CHECK(r.eta <= 0.12);   // measured 0.048 / 0.079 l0
-    CHECK(r.vrms <= 0.005);  // 0.0032 / 0.0022
-    CHECK(r.vmax <= 0.032);  // 0.0221 / 0.0149
+    CHECK(r.eta <= 0.085);   // measured 0.056 / 0.057 l0 (0.048 / 0.079 with the paper's minimum pressure)
+    CHECK(r.vrms <= 0.0035);  // 0.0022 / 0.0014
+    CHECK(r.vmax <= 0.024);   // 0.0159 / 0.0095
     CHECK(r.bed <= 0.015);
   }
 }
@@ -160,8 +160,9 @@ TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics]
 // Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 10
 // minutes on one core): the same scenes relaxed for 20 sqrt(h / g), damped at sqrt(h / g),
 // which rings down the gravity modes a body's dislocation excites, meet
-// every target but one (measured: |eta| 0.006-0.046 l0, vrms <= 0.0020,
-// vmax <= 0.0074 sqrt(gh), bed pressure 0.37-1.07 %). It is not the
+// every target but one (measured with the paper's minimum pressure, lambda = 1:
+// |eta| 0.006-0.046 l0, vrms <= 0.0020, vmax <= 0.0074 sqrt(gh), bed pressure
+// 0.37-1.07 %). It is not the
 // default: relaxed as long, study 1's waves lose accuracy (README, "The
 // rest state").
 TEST_CASE("long relaxation: every scene at rest within the targets", "[.][rest_long]") {

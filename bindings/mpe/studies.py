@@ -44,6 +44,9 @@ SENSITIVITY = [
     # rest state") costs this study its accuracy
     ("relaxation 20 √(h/g) damped at √(h/g)", ["scene.settle_time=2.86", "scene.settle_damping=0.143"]),
     ("free surface: number density only", ['free_surface.type="number_density"']),
+    # the paper's minimum pressure (method.md §4) at full weight: its push on
+    # an uneven spacing is what water at rest over the bump leans on
+    ("minimum-pressure weight 1 (the paper's)", ["physics.min_pressure_weight=1"]),
     ("sound speed factor 10", ["physics.sound_speed_factor=10"]),
     ("r_e = 4.0 l0", ["scene.re_over_l0=4.0"]),
     ("rigid body instead of a deforming bed", ['body.0.mode="rigid"']),
@@ -230,11 +233,14 @@ def study_sensitivity(source, out, level, threads=None, progress=None, reuse=Fal
 FV = 'type="filtered_viscosity",coefficient='
 STABILISERS = [
     ("filtered viscosity 0.05 + artificial viscosity 0.02 (default)", []),
+    # the minimum pressure at the paper's full weight (the default until it was halved)
+    ("as default, minimum-pressure weight 1", ["physics.min_pressure_weight=1"]),
     ("filtered viscosity 0.05 alone", [_stab(FV + "0.05")]),
     ("filtered viscosity 0.02 alone", [_stab(FV + "0.02")]),
     ("filtered viscosity 0.1 alone", [_stab(FV + "0.1")]),
     ("plain viscosity 0.01, fluid pairs", [_stab('type="filtered_viscosity",form="plain",coefficient=0.01')]),
-    ("artificial viscosity 0.1 (the former default)", [_stab(AV + "0.1")]),
+    ("artificial viscosity 0.1, minimum-pressure weight 1 (the former default)",
+     [_stab(AV + "0.1"), "physics.min_pressure_weight=1"]),
     ("artificial viscosity 0.05", [_stab(AV + "0.05")]),
     ("artificial viscosity 0.02", [_stab(AV + "0.02")]),
     ("artificial viscosity 0.1, linear part removed", [_stab(AV + '0.1,reconstruction="linear"')]),
@@ -295,7 +301,7 @@ def soliton_crest(case, times, *, threads=None):
 
 def study_stabilisers(source, out, level, threads=None, progress=None, reuse=False):
     full = level == "full"
-    variants = STABILISERS if full else [STABILISERS[0], STABILISERS[5]]  # the default, AV 0.1
+    variants = STABILISERS if full else [STABILISERS[0], STABILISERS[6]]  # the default, the former default
     still_over = [] if full else ["time.end=0.5"]
     n = 30 if full else 20
     small_extra = [] if full else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]

@@ -149,8 +149,8 @@ def test_validate_command_refuses_a_case_it_cannot_compare(tmp_path):
 
 def test_stabilisers_side_by_side(out):
     # Study 6 at the coarse level: the default and the former default
-    # (artificial viscosity 0.1 alone) on still water (0.5 s), study 1 (h/20)
-    # and the coarse Lee soliton (l0 = 0.004 m, 1 s).
+    # (artificial viscosity 0.1 alone, minimum-pressure weight 1) on still
+    # water (0.5 s), study 1 (h/20) and the coarse Lee soliton (l0 = 0.004 m, 1 s).
     results, table = studies.study_stabilisers(SOURCE, out, "coarse", progress=False)
     default, former = results.values()
     for r in (default, former):

@@ -26,7 +26,9 @@ const std::string av(double alpha) {
 }
 
 const std::vector<Variant> variants{
-    {"default: staggered fill, relaxation, filtered viscosity 0.05 + artificial viscosity 0.02", {}},
+    {"default: staggered fill, relaxation, minimum-pressure weight 0.5, filtered viscosity 0.05 + "
+     "artificial viscosity 0.02",
+     {}},
     {"as default, square lattice", {"scene.lattice=square"}},
     {"as default, no relaxation", {"scene.settle_time=0"}},
     {"as default, uncompressed start (lattice) and relaxation", {"scene.start=lattice"}},
@@ -48,6 +50,10 @@ const std::vector<Variant> variants{
      {"stabiliser=[{type=\"filtered_viscosity\",coefficient=0.02}," + av(0.02) + "]"}},
     {"filtered viscosity 0.03 + artificial viscosity 0.02",
      {"stabiliser=[{type=\"filtered_viscosity\",coefficient=0.03}," + av(0.02) + "]"}},
+    {"as default, minimum-pressure weight 1 (the paper's)", {"physics.min_pressure_weight=1"}},
+    {"as default, minimum-pressure weight 0.3", {"physics.min_pressure_weight=0.3"}},
+    {"as default, minimum-pressure weight 0.2", {"physics.min_pressure_weight=0.2"}},
+    {"as default, minimum-pressure weight 0.1", {"physics.min_pressure_weight=0.1"}},
 };
 
 }  // namespace

@@ -11,6 +11,7 @@
 //   gamma = 7.0                   # Tait exponent, [1, 20]
 //   sound_speed_factor = 5.0      # k_c in c = k_c v_c (method.md §3), [5, 100]
 //   momentum_density = "local"    # rho in dt/rho grad p: "local" (from the EOS) | "reference"
+//   min_pressure_weight = 0.5     # lambda in p_hat = p_i - lambda (p_i - min p_j) (method.md §4), [0, 1]
 //
 //   [scene]
 //   depth = 0.04                  # still-water depth h (m), required, (0, 1e4]
@@ -254,13 +255,15 @@ Rect read_rect(const toml::table& t, const std::string& context) {
 
 void read_physics(const toml::table& t, Case& c) {
   Params p = fixed_section(t, "physics",
-                           {"rho", "nu", "g", "gamma", "sound_speed_factor", "momentum_density"});
+                           {"rho", "nu", "g", "gamma", "sound_speed_factor", "momentum_density",
+                            "min_pressure_weight"});
   c.rho = p.number("rho", c.rho, 1, 1e5);
   c.nu = p.number("nu", c.nu, 0, 1);
   c.g = p.number("g", c.g, 0, 100);
   c.gamma = p.number("gamma", c.gamma, 1, 20);
   // method.md §3: below k_c = 5 the density error of weak compressibility exceeds ~4 %.
   c.sound_speed_factor = p.number("sound_speed_factor", c.sound_speed_factor, 5, 100);
+  c.min_pressure_weight = p.number("min_pressure_weight", c.min_pressure_weight, 0, 1);
   c.momentum_density = p.text("momentum_density", c.momentum_density, {"local", "reference"});
   p.check_all_used();
 }

@@ -373,6 +373,7 @@ double Solver::surface_offset(const Solver& s) {
   cal.settle_time = 0;
   std::string key = c.kernel.type + "|" + c.boundary.type + "|" + c.free_surface.type + "|" + c.lattice + "|" +
                     c.momentum_density;
+  key += "|" + to_string(Params::Value(c.min_pressure_weight));
   for (const PluginSpec* spec : {&c.kernel, &c.boundary, &c.free_surface})
     for (const auto& [k, v] : spec->params.values()) key += "|" + k + "=" + to_string(v);
   for (const auto& st : c.stabilisers) {

@@ -35,6 +35,8 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   if (c.momentum_density != "local" && c.momentum_density != "reference")
     throw CaseError("'physics.momentum_density' = \"" + c.momentum_density +
                     "\" is not one of: local, reference");
+  if (!(c.min_pressure_weight >= 0 && c.min_pressure_weight <= 1))
+    throw CaseError("'physics.min_pressure_weight' = " + fmt(c.min_pressure_weight) + " is out of range [0, 1]");
   if (c.sound_speed_factor < 5)
     throw CaseError("'physics.sound_speed_factor' = " + fmt(c.sound_speed_factor) +
                     " is out of range [5, 100] (method.md §3 needs k_c >= 5)");
@@ -424,7 +426,7 @@ void Solver::corrector() {
 #pragma omp parallel for schedule(static) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;
-    const Vec2 grad = pressure_gradient(at_star, p, i).gradient;
+    const Vec2 grad = pressure_gradient(at_star, p, i, case_.min_pressure_weight).gradient;
     const double rho_i = local_density ? density_from_pressure(p[i], case_.rho, c, case_.gamma) : case_.rho;
     v[i] = v_star_[i] - dt_ / rho_i * grad;
     r[i] = r[i] + dt_ * v[i];

@@ -57,6 +57,14 @@ struct Case {
   // rho (1 + gamma p / (rho c^2))^(1/gamma) from its EOS pressure, which keeps
   // the column's weight on the bed; "reference" is rho itself.
   std::string momentum_density = "local";
+  // Weight lambda of the minimum pressure in the pressure gradient (method.md
+  // §4): p_hat_i = p_i - lambda (p_i - min_j p_j). 1 is the paper's form, 0
+  // the plain p_j - p_i (unstable). The p_hat term pushes particles apart
+  // where their spacing is uneven, with a strength of lambda (p_i - min p_j),
+  // about lambda rho g r_e at rest: where a bed or a fill leaves the spacing
+  // uneven, water at rest leans on its pressure to balance it, and moves
+  // while it does (README, "The rest state").
+  double min_pressure_weight = 0.5;
 
   // scene
   double depth = 0;                // still-water depth h (m)

@@ -22,7 +22,9 @@ inline double density_from_pressure(double p, double rho, double c, double gamma
 
 // Minimum-pressure gradient with correction matrix (method.md §4) at particle i:
 // (d / n0) D_i^-1 sum_j [(p_j - p_hat_i) / r^2] r_ji w, over fluid, wall and msd
-// neighbours; D_i^-1 := I when det D_i < 0.01 or fewer than 4 neighbours.
+// neighbours, p_hat_i = p_i - lambda (p_i - min(p_i, min_j p_j)) (lambda = 1:
+// method.md §4; 0: the plain p_j - p_i, exact for a linear field with D_i);
+// D_i^-1 := I when det D_i < 0.01 or fewer than 4 neighbours.
 struct PressureGradient {
   Vec2 gradient = Vec2::Zero();  // Pa/m
   Mat2 correction_matrix = Mat2::Zero();
@@ -30,7 +32,7 @@ struct PressureGradient {
 };
 
 inline PressureGradient pressure_gradient(const Configuration& c, std::span<const double> p,
-                                          std::size_t i) {
+                                          std::size_t i, double min_pressure_weight = 1.0) {
   constexpr int d = 2;
   const double re2 = c.kernel.re() * c.kernel.re();
   // One pass: sum_j (p_j - p_hat) e_j = sum_j p_j e_j - p_hat sum_j e_j with
@@ -52,6 +54,7 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
     sum_e += w_r2 * rji;
     D += w_r2 * (rji * rji.transpose());
   }
+  p_hat = p[i] - min_pressure_weight * (p[i] - p_hat);
   const Vec2 sum = sum_p - p_hat * sum_e;
   const double scale = d / c.lattice.n0;
   PressureGradient out;
