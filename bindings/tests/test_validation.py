@@ -87,16 +87,17 @@ def test_lee_leading_crest_travels_at_the_kdv_speed(out):
     c = results["101"]["leading_crest"]
     # At Fr = 1.01 an elevation forms on the bump's front and leads it. Its
     # speed against KdV's sqrt(gh)(1 + a/2h) for the measured a: within 4 %
-    # (measured -2.9 %, and -0.8 % against Laitone's second-order speed; the
+    # (measured -0.6 %, and +1.35 % against Laitone's second-order speed; the
     # full study's target is 2 %; at h/10 and t < 2.6 s the crest is still
     # growing, which lags its speed behind the one of its amplitude).
     assert c["a_over_h"] > 0.1
     assert abs(c["speed_error"]) < 0.04, c
     assert c["speed"] > c["body_speed"]  # it outruns the bump
     # What the stabiliser takes from the soliton: at h/10 the crest is still
-    # growing over the second half of the record (1.7-2.6 s), by +22 % with
+    # growing over the second half of the record (1.7-2.6 s), by +21.9 % with
     # the default stabiliser and +10.5 % with the former default (artificial
-    # viscosity alpha = 0.1 alone); the bound lies between them.
+    # viscosity alpha = 0.1 alone, minimum-pressure weight 1); the bound lies
+    # between them.
     assert c["height_change"]["change"] > 0.16, c["height_change"]
     assert (out / "lee_fr101" / "crest_track.png").exists()
 
@@ -106,8 +107,9 @@ def test_oscillating_msd_radiates_the_dispersion_relation_wavelength(out):
     o = results["oscillating"]["oscillation"]
     # The same sinusoid fit applied to linear theory recovers the dispersion
     # relation's k within 3 % over t = 3-5 s: the fit's floor on a wave train
-    # still forming. MPE at h/10 against that fit: +5.0 % measured (+4.1 %
-    # before the gradient weighted volumes; +3.4 % with sound speed factor
+    # still forming. MPE at h/10 against that fit: +4.6 % measured (+5.0 %
+    # with the minimum pressure at full weight, +4.1 % before the gradient
+    # weighted volumes; +3.4 % with sound speed factor
     # 10, so about 2 % is the weak compressibility); the bound 6 %. The full
     # study's small stroke at h/20 targets 1 %.
     assert o["k_linear_fit"] == pytest.approx(o["k_dispersion"], rel=0.03)
