@@ -160,9 +160,10 @@ TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics]
 // Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 10
 // minutes on one core): the same scenes relaxed for 20 sqrt(h / g), damped at sqrt(h / g),
 // which rings down the gravity modes a body's dislocation excites, meet
-// every target but one (measured with the paper's minimum pressure, lambda = 1:
-// |eta| 0.006-0.046 l0, vrms <= 0.0020, vmax <= 0.0074 sqrt(gh), bed pressure
-// 0.37-1.07 %). It is not the
+// every target (measured: |eta| 0.004-0.033 l0, vrms <= 0.0007, vmax <= 0.0047
+// sqrt(gh), bed pressure 0.41-0.85 %; with the paper's minimum pressure,
+// lambda = 1, 0.006-0.046 l0, vrms <= 0.0020, vmax <= 0.0074, bed up to
+// 1.07 %). It is not the
 // default: relaxed as long, study 1's waves lose accuracy (README, "The
 // rest state").
 TEST_CASE("long relaxation: every scene at rest within the targets", "[.][rest_long]") {
@@ -170,8 +171,8 @@ TEST_CASE("long relaxation: every scene at rest within the targets", "[.][rest_l
     for (double depth : {0.03, 0.05}) {
       const Rest r = hold(scene, depth, true);
       CHECK(r.eta <= 0.05);
-      CHECK(r.vrms <= 0.0025);  // 0.0020 for the Gaussian at h = 0.03 m: the tank's sloshing mode
+      CHECK(r.vrms <= 0.002);
       CHECK(r.vmax <= 0.01);
-      CHECK(r.bed <= 0.015);    // 1.07 % beside the semi-ellipse at h = 0.03 m
+      CHECK(r.bed <= 0.01);
     }
 }
