@@ -128,8 +128,8 @@ TEST_CASE("pressure gradient weights neighbours by volume, as the number density
   const std::size_t mid = patch.at(nx / 2, ny / 2, ny);
   Configuration counted = patch.conf();
   Configuration weighted{patch.r, patch.kind, patch.n, patch.nb, *patch.kernel, patch.lattice, volume};
-  const Vec2 g_counted = pressure_gradient(counted, p, mid).gradient;
-  const Vec2 g_weighted = pressure_gradient(weighted, p, mid).gradient;
+  const Vec2 g_counted = pressure_gradient(counted, p, mid, 1.0).gradient;
+  const Vec2 g_weighted = pressure_gradient(weighted, p, mid, 1.0).gradient;
   const double rho_g = 1000.0 * 9.81;
   INFO("counted " << g_counted.transpose() / rho_g << ", weighted " << g_weighted.transpose() / rho_g);
   CHECK(g_weighted.y() == Approx(-rho_g).epsilon(1e-3));
@@ -176,7 +176,7 @@ TEST_CASE("correction matrix is I in the bulk; fallback where it is singular", "
   Patch patch(nx, ny);
   std::vector<double> p(patch.r.size());
   for (std::size_t i = 0; i < p.size(); ++i) p[i] = 100.0 + 7.0 * patch.r[i].x() + 3.0 * patch.r[i].y();
-  const auto bulk = pressure_gradient(patch.conf(), p, patch.at(7, 7, ny));
+  const auto bulk = pressure_gradient(patch.conf(), p, patch.at(7, 7, ny), 1.0);
   CHECK(bulk.corrected);
   CHECK((bulk.correction_matrix - Mat2::Identity()).norm() < 1e-12);
   // A linear field is differentiated exactly in the bulk: the minimum-pressure
@@ -184,15 +184,15 @@ TEST_CASE("correction matrix is I in the bulk; fallback where it is singular", "
   CHECK(bulk.gradient.x() == Approx(7.0).epsilon(1e-12));
   CHECK(bulk.gradient.y() == Approx(3.0).epsilon(1e-12));
   // Flat surface (top row) and corner: det D as method.md quotes.
-  const auto top = pressure_gradient(patch.conf(), p, patch.at(7, ny - 1, ny));
+  const auto top = pressure_gradient(patch.conf(), p, patch.at(7, ny - 1, ny), 1.0);
   CHECK(top.correction_matrix.determinant() == Approx(0.4).margin(0.06));
-  const auto corner = pressure_gradient(patch.conf(), p, patch.at(nx - 1, ny - 1, ny));
+  const auto corner = pressure_gradient(patch.conf(), p, patch.at(nx - 1, ny - 1, ny), 1.0);
   CHECK(corner.correction_matrix.determinant() == Approx(0.15).margin(0.06));
 
   // Fewer than 4 neighbours: the standard MPS gradient (D^-1 := I).
   Patch pair(2, 1);
   std::vector<double> q{0.0, 50.0};
-  const auto g = pressure_gradient(pair.conf(), q, 0);
+  const auto g = pressure_gradient(pair.conf(), q, 0, 1.0);
   CHECK_FALSE(g.corrected);
   const double w = pair.kernel->w(1.0);
   CHECK(g.gradient.x() == Approx(2.0 / pair.lattice.n0 * 50.0 * w));

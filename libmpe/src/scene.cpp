@@ -373,15 +373,14 @@ double Solver::surface_offset(const Solver& s) {
   cal.settle_time = 0;
   std::string key = c.kernel.type + "|" + c.boundary.type + "|" + c.free_surface.type + "|" + c.lattice + "|" +
                     c.momentum_density;
-  key += "|" + to_string(Params::Value(c.min_pressure_weight));
   for (const PluginSpec* spec : {&c.kernel, &c.boundary, &c.free_surface})
     for (const auto& [k, v] : spec->params.values()) key += "|" + k + "=" + to_string(v);
   for (const auto& st : c.stabilisers) {
     key += "|" + st.type;
     for (const auto& [k, v] : st.params.values()) key += "|" + k + "=" + to_string(v);
   }
-  for (double v : {c.re_over_l0, depth / l0, cal.sound_speed_factor, c.gamma, c.courant, c.skin_over_l0,
-                   c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
+  for (double v : {c.re_over_l0, c.min_pressure_weight, depth / l0, cal.sound_speed_factor, c.gamma, c.courant,
+                   c.skin_over_l0, c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
     key += "|" + to_string(Params::Value(v));
   static std::mutex mutex;
   static std::map<std::string, double> cache;  // offset / l0

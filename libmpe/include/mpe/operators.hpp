@@ -32,7 +32,7 @@ struct PressureGradient {
 };
 
 inline PressureGradient pressure_gradient(const Configuration& c, std::span<const double> p,
-                                          std::size_t i, double min_pressure_weight = 1.0) {
+                                          std::size_t i, double min_pressure_weight) {
   constexpr int d = 2;
   const double re2 = c.kernel.re() * c.kernel.re();
   // One pass: sum_j (p_j - p_hat) e_j = sum_j p_j e_j - p_hat sum_j e_j with
