@@ -14,6 +14,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 option(MPE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(MPE_BUILD_CLI "Build the mpe command-line program" ON)
 option(MPE_BUILD_PYTHON "Build the Python module in-tree (build/python)" ON)
+# The pair loops gain about a fifth from the building processor's
+# instruction set (fused multiply-add, 32 vector registers): measured 0.77
+# -> 0.61 us·core per particle-step. OFF for a library that must run on
+# other processors than the one that builds it.
+option(MPE_NATIVE "Compile libmpe for the building machine's processor (-march=native)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)  # Debian's package reports 1.4.2: no version here

@@ -17,6 +17,17 @@ target_link_libraries(libmpe
   PRIVATE nanoflann::nanoflann tomlplusplus::tomlplusplus
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_options(libmpe PRIVATE -Wall -Wextra)
+if(MPE_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native MPE_HAS_MARCH_NATIVE)
+  if(MPE_HAS_MARCH_NATIVE)
+    target_compile_options(libmpe PRIVATE -march=native)
+  endif()
+endif()
+# Motion laws run once a step: kept free of fused multiply-adds, a law
+# written in Python gives the built-in one's numbers bit for bit.
+file(GLOB MPE_MOTION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/plugins/motions/*.cpp)
+set_source_files_properties(${MPE_MOTION_SOURCES} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 if(MPE_BUILD_CLI)
   add_executable(mpe app/main.cpp)

@@ -144,3 +144,33 @@ TEST_CASE("Lee Fr = 1.01: an elevation wave leads the bump and outruns it", "[ph
   CHECK(x2 > x0 + U * t2 + 0.0245);     // ahead of the bump
   CHECK(speed > U);                     // and moving away from it
 }
+
+TEST_CASE("the artificial viscosity gives the same in the solver's viscosity pass as in its own",
+          "[physics][msd]") {
+  // The first artificial viscosity of a case is added in the solver's
+  // viscosity pass (Stabiliser::pair_viscosity), a second one in a pass of
+  // its own; the term is linear in alpha, so two of 0.02 must make the
+  // same flow as one of 0.04, up to rounding. Every wall mode, over a bump
+  // that moves (msd pairs) in a tank with walls (wall and dummy pairs).
+  for (const char* walls : {"fixed", "slip", "noslip"}) {
+    auto run = [&](std::vector<double> alphas) {
+      Case c = bump_tank(0.4, 0.15, "instantaneous", Params("body.0.motion").set("speed", 0.4));
+      c.settle_time = 0;
+      c.stabilisers = {{"filtered_viscosity", Params("stabiliser.0")}};
+      for (double a : alphas)
+        c.stabilisers.push_back({"artificial_viscosity", Params("stabiliser.1").set("alpha", a).set("walls", walls)});
+      Solver s(c);
+      for (int k = 0; k < 60; ++k) s.step();
+      return s.particles().position;
+    };
+    const auto fused = run({0.04}), split = run({0.02, 0.02}), plain = run({0.02});
+    double diff = 0, effect = 0;
+    for (std::size_t i = 0; i < fused.size(); ++i) {
+      diff = std::max(diff, (fused[i] - split[i]).norm());
+      effect = std::max(effect, (fused[i] - plain[i]).norm());
+    }
+    INFO("walls = " << walls << ": fused against split " << diff << " m, alpha 0.04 against 0.02 " << effect << " m");
+    CHECK(diff < 1e-12);
+    CHECK(effect > 1e3 * diff);  // the viscosity did act
+  }
+}

@@ -122,6 +122,8 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   for (const auto& s : stabilisers_)
     if (s->uses_velocity_gradient()) velocity_gradient_.assign(n, Mat2::Zero());
   for (const auto& s : stabilisers_)
+    if (!fused_ && (pair_viscosity_ = s->pair_viscosity())) fused_ = s.get();
+  for (const auto& s : stabilisers_)
     if (s->evolves_number_density()) {
       if (evolver_) throw CaseError("only one stabiliser may evolve the number density");
       evolver_ = s.get();
@@ -265,12 +267,17 @@ bool Solver::refresh_lists(std::span<const Vec2> positions) {
 // near_ of particle i: its list cut to r < r_e at r, for the passes of one
 // configuration, made by that configuration's first pass. The others then
 // neither test the skin's pairs nor mispredict on them.
-std::span<const int> Solver::cut_to_support(std::span<const Vec2> r, long i) {
+inline std::span<const int> Solver::cut_to_support(std::span<const Vec2> r, long i) {
   const double re2 = context_.re * context_.re;
   int* dst = near_.index.data() + static_cast<std::size_t>(i) * near_.capacity;
   int m = 0;
-  for (int j : neighbours_.of(i))
-    if ((r[j] - r[i]).squaredNorm() < re2) dst[m++] = j;
+  const Vec2* const rp = r.data();
+  const double xi = rp[i].x(), yi = rp[i].y();
+  for (int j : neighbours_.of(i)) {  // branch-free: the skin's pairs are a fifth, at random
+    const double x = rp[j].x() - xi, y = rp[j].y() - yi;
+    dst[m] = j;
+    m += x * x + y * y < re2;
+  }
   near_.count[i] = m;
   return {dst, static_cast<std::size_t>(m)};
 }
@@ -339,38 +346,67 @@ void Solver::predictor() {
   const long n = static_cast<long>(particles_.size());
   const auto& r = particles_.position;
   const auto& v = particles_.velocity;
-  const Vec2 gravity(0.0, -case_.g);
-  const double lap = 2.0 * kDim / (lattice_.lambda * lattice_.n0);
-  const Kernel& kernel = *kernel_;
-  const auto& kind = particles_.kind;
   const bool gradient = !velocity_gradient_.empty();
-#pragma omp parallel for schedule(static)
-  for (long i = 0; i < n; ++i) {
-    const auto near = cut_to_support(r, i);
-    if (kind[i] != Kind::fluid) {
-      accel_[i].setZero();
-      if (gradient) velocity_gradient_[i].setZero();
-      continue;
-    }
-    Vec2 sum = Vec2::Zero();
-    VelocityGradientSum grad;  // for the stabilisers, over fluid pairs
-    for (int j : near) {
-      const Vec2 rji = r[j] - r[i], vji = v[j] - v[i];
-      const double d2 = rji.squaredNorm(), w = kernel.w2(d2);
-      sum += vji * w;
-      if (gradient && kind[j] == Kind::fluid) grad.add(rji, d2, w, vji);
-    }
-    accel_[i] = case_.nu * lap * sum + gravity;
-    if (gradient) velocity_gradient_[i] = grad.gradient(lattice_.n0);
-  }
-  Configuration conf{r, particles_.kind, particles_.number_density, near_, kernel, lattice_};
+  if (gradient && pair_viscosity_) viscosity_pass<true, true>();
+  else if (gradient) viscosity_pass<true, false>();
+  else if (pair_viscosity_) viscosity_pass<false, true>();
+  else viscosity_pass<false, false>();
+  Configuration conf{r, particles_.kind, particles_.number_density, near_, *kernel_, lattice_};
   if (gradient) conf.velocity_gradient = velocity_gradient_;
-  for (const auto& s : stabilisers_) s->add_acceleration(conf, v, accel_);
+  for (const auto& s : stabilisers_)
+    if (s.get() != fused_) s->add_acceleration(conf, v, accel_);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;  // walls: set by move_bodies
     v_star_[i] = v[i] + dt_ * accel_[i];
     r_star_[i] = r[i] + dt_ * v_star_[i];
+  }
+}
+
+// The predictor's pass over the pairs at r^k: accel_ = nu lap v + g, and on
+// the same pairs the fluid velocity gradient (when a stabiliser reads it)
+// and the pair viscosity of the stabiliser fused_. Makes near_ at r^k for
+// fluid particles, the only ones the stabilisers' passes visit.
+template <bool Gradient, bool Fused>
+void Solver::viscosity_pass() {
+  const long n = static_cast<long>(particles_.size());
+  // Raw pointers and scalar sums: see pressure_gradient (operators.hpp).
+  const Vec2* const r = particles_.position.data();
+  const Vec2* const v = particles_.velocity.data();
+  const Kind* const kind = particles_.kind.data();
+  Vec2* const accel = accel_.data();
+  Mat2* const velocity_gradient = velocity_gradient_.data();
+  const double gy = -case_.g;
+  const double nu_lap = case_.nu * 2.0 * kDim / (lattice_.lambda * lattice_.n0);
+  const Kernel& kernel = *kernel_;
+  const PairViscosity pv = Fused ? *pair_viscosity_ : PairViscosity{};
+  const double pv_scale = pv.coefficient / lattice_.n0;
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    if (kind[i] != Kind::fluid) {
+      near_.count[i] = 0;
+      accel[i].setZero();
+      if (Gradient) velocity_gradient[i].setZero();
+      continue;
+    }
+    const double xi = r[i].x(), yi = r[i].y(), ui = v[i].x(), wi = v[i].y();
+    double sx = 0, sy = 0, px = 0, py = 0;
+    VelocityGradientSum grad;  // for the stabilisers, over fluid pairs
+    for (int j : cut_to_support(particles_.position, i)) {
+      const double x = r[j].x() - xi, y = r[j].y() - yi, du = v[j].x() - ui, dw = v[j].y() - wi;
+      const double d2 = x * x + y * y, w = kernel.w2(d2);
+      sx += du * w, sy += dw * w;
+      if constexpr (Gradient || Fused) {
+        const double inv_d2 = 1.0 / d2;
+        if (Gradient && kind[j] == Kind::fluid) grad.add_scaled(Vec2(x, y), w * inv_d2, Vec2(du, dw));
+        if (Fused && pv.with[static_cast<int>(kind[j])]) {
+          const double f = pv.factor(du * x + dw * y, d2, inv_d2, w);
+          px += f * x, py += f * y;
+        }
+      }
+    }
+    accel[i] = Vec2(nu_lap * sx + pv_scale * px, nu_lap * sy + gy + pv_scale * py);
+    if (Gradient) velocity_gradient[i] = grad.gradient(lattice_.n0);
   }
 }
 
@@ -386,8 +422,17 @@ void Solver::pressure_at_predicted(bool evolve) {
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     // Each neighbour counts with its volume in l0^2 (1 on the lattice).
+    // Dummies carry no pressure and take no part in the surface test: no list, n = 0.
     double sum = 0;
-    for (int j : cut_to_support(r_star_, i)) sum += volume[j] * kernel.w2((r_star_[j] - r_star_[i]).squaredNorm());
+    if (particles_.kind[i] == Kind::dummy) near_.count[i] = 0;
+    else {
+      const Vec2* const rs = r_star_.data();
+      const double xi = rs[i].x(), yi = rs[i].y();
+      for (int j : cut_to_support(r_star_, i)) {
+        const double x = rs[j].x() - xi, y = rs[j].y() - yi;
+        sum += volume[j] * kernel.w2(x * x + y * y);
+      }
+    }
     n_star_[i] = sum * inv_l0_2;
     if (!evolver_ || particles_.kind[i] != Kind::fluid) n_eos[i] = n_star_[i];
   }

@@ -18,17 +18,29 @@ namespace {
 class ArtificialViscosity final : public Stabiliser {
  public:
   enum class Walls { fixed, slip, noslip };
-  ArtificialViscosity(double alpha, bool all_pairs, Walls walls, bool reconstruct, double c)
-      : alpha_(alpha), all_pairs_(all_pairs), walls_(walls), reconstruct_(reconstruct), c_(c) {}
+  ArtificialViscosity(double alpha, bool all_pairs, Walls walls, bool reconstruct, const PluginContext& c)
+      : reconstruct_(reconstruct) {
+    pairs_.coefficient = alpha * c.sound_speed * c.re;
+    pairs_.eps = 0.01 * c.re * c.re;
+    pairs_.all_pairs = all_pairs;
+    pairs_.with[static_cast<int>(Kind::fluid)] = true;
+    pairs_.with[static_cast<int>(Kind::wall)] = walls != Walls::slip;
+    pairs_.with[static_cast<int>(Kind::dummy)] = walls != Walls::slip;
+    pairs_.with[static_cast<int>(Kind::msd)] = walls == Walls::noslip;
+  }
 
   bool uses_velocity_gradient() const override { return reconstruct_; }
+  // Without the reconstruction it reads only r and v: the solver's viscosity pass adds it.
+  std::optional<PairViscosity> pair_viscosity() const override {
+    if (reconstruct_) return std::nullopt;
+    return pairs_;
+  }
 
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,
                         std::span<Vec2> accel) const override {
     const long n = static_cast<long>(conf.position.size());
-    const double re = conf.kernel.re();
-    const double eps = 0.01 * re * re;
-    const double k = alpha_ * c_ * re / conf.lattice.n0;
+    const double re2 = conf.kernel.re() * conf.kernel.re();
+    const double k = pairs_.coefficient / conf.lattice.n0;
     const auto& r = conf.position;
     const std::span<const Mat2> grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_) : std::span<const Mat2>();
 #pragma omp parallel for schedule(static)
@@ -36,28 +48,21 @@ class ArtificialViscosity final : public Stabiliser {
       if (conf.kind[i] != Kind::fluid) continue;
       Vec2 sum = Vec2::Zero();
       for (int j : conf.neighbours.of(i)) {
-        if (conf.kind[j] != Kind::fluid &&
-            (walls_ == Walls::slip || (walls_ == Walls::fixed && conf.kind[j] == Kind::msd)))
-          continue;
+        if (!pairs_.with[static_cast<int>(conf.kind[j])]) continue;
         const Vec2 rji = r[j] - r[i];
         const double d2 = rji.squaredNorm();
-        if (d2 >= re * re) continue;
+        if (d2 >= re2) continue;
         Vec2 vji = v[j] - v[i];
         if (reconstruct_) vji -= (conf.kind[j] == Kind::fluid ? 0.5 * (grad[i] + grad[j]) : grad[i]) * rji;
-        const double vr = vji.dot(rji);
-        if (vr >= 0 && !all_pairs_) continue;
-        sum += vr / (d2 + eps) / d2 * conf.kernel.w2(d2) * rji;
+        sum += pairs_.factor(vji.dot(rji), d2, 1.0 / d2, conf.kernel.w2(d2)) * rji;
       }
       accel[i] += k * sum;
     }
   }
 
  private:
-  double alpha_;
-  bool all_pairs_;
-  Walls walls_;
+  PairViscosity pairs_;
   bool reconstruct_;
-  double c_;
   mutable std::vector<Mat2> grad_;  // scratch, when the configuration has none
 };
 
@@ -79,5 +84,5 @@ MPE_PLUGIN(Stabiliser, artificial_viscosity, "pairwise artificial viscosity in t
                  p.number("alpha", 0.1, 0.0, 1.0),
                  p.text("pairs", "approaching", {"approaching", "all"}) == "all",
                  walls == "fixed" ? AV::Walls::fixed : walls == "slip" ? AV::Walls::slip : AV::Walls::noslip,
-                 p.text("reconstruction", "none", {"none", "linear"}) == "linear", c.sound_speed);
+                 p.text("reconstruction", "none", {"none", "linear"}) == "linear", c);
            })

@@ -36,24 +36,34 @@ class FilteredViscosity final : public Stabiliser {
                         std::span<Vec2> accel) const override {
     const long n = static_cast<long>(conf.position.size());
     const double re2 = conf.kernel.re() * conf.kernel.re(), n0 = conf.lattice.n0;
-    const auto& r = conf.position;
-    const std::span<const Mat2> grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_) : std::span<const Mat2>();
+    // Raw pointers and scalar sums, as in pressure_gradient (operators.hpp).
+    const Vec2* const r = conf.position.data();
+    const Vec2* const vp = v.data();
+    const Kind* const kind = conf.kind.data();
+    const Mat2* const grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_).data() : nullptr;
+    Vec2* const out = accel.data();
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
-      if (conf.kind[i] != Kind::fluid) continue;
-      Vec2 sum = Vec2::Zero();
+      if (kind[i] != Kind::fluid) continue;
+      const double xi = r[i].x(), yi = r[i].y(), ui = vp[i].x(), wi = vp[i].y();
+      double sx = 0, sy = 0;
       for (int j : conf.neighbours.of(i)) {
-        const bool fluid = conf.kind[j] == Kind::fluid;
+        const bool fluid = kind[j] == Kind::fluid;
         if (!fluid && !noslip_) continue;
-        const Vec2 rji = r[j] - r[i];
-        const double d2 = rji.squaredNorm();
+        const double x = r[j].x() - xi, y = r[j].y() - yi, d2 = x * x + y * y;
         if (d2 >= re2) continue;
-        Vec2 dv = v[j] - v[i];
-        if (fluid && reconstruct_) dv -= 0.5 * (grad[i] + grad[j]) * rji;
-        sum += dv * conf.kernel.w2(d2);
+        double du = vp[j].x() - ui, dw = vp[j].y() - wi;
+        if (fluid && reconstruct_) {  // minus (G_i + G_j) r_ji / 2
+          const Mat2& a = grad[i];
+          const Mat2& b = grad[j];
+          du -= 0.5 * ((a(0, 0) + b(0, 0)) * x + (a(0, 1) + b(0, 1)) * y);
+          dw -= 0.5 * ((a(1, 0) + b(1, 0)) * x + (a(1, 1) + b(1, 1)) * y);
+        }
+        const double w = conf.kernel.w2(d2);
+        sx += du * w, sy += dw * w;
       }
-      accel[i] += k * sum;
+      out[i] += k * Vec2(sx, sy);
     }
   }
 

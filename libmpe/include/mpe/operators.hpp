@@ -8,9 +8,19 @@
 
 namespace mpe {
 
+// x^gamma, by squaring for a whole gamma (the default 7: std::pow cost 3 % of a step).
+inline double power(double x, double gamma) {
+  const int k = static_cast<int>(gamma);
+  if (k != gamma || k < 1 || k > 64) return std::pow(x, gamma);
+  double result = 1.0;
+  for (int e = k; e; e >>= 1, x *= x)
+    if (e & 1) result *= x;
+  return result;
+}
+
 // Tait equation of state (method.md §3), negative pressure clipped to 0 (Pa).
 inline double tait_pressure(double n, double n0, double rho, double c, double gamma) {
-  const double p = rho * c * c / gamma * (std::pow(n / n0, gamma) - 1.0);
+  const double p = rho * c * c / gamma * (power(n / n0, gamma) - 1.0);
   return p > 0 ? p : 0.0;
 }
 
@@ -36,30 +46,35 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   constexpr int d = 2;
   const double re2 = c.kernel.re() * c.kernel.re();
   // One pass: sum_j (p_j - p_hat) e_j = sum_j p_j e_j - p_hat sum_j e_j with
-  // e_j = r_ji w / r^2, so p_hat need not be known before the sum.
-  double p_hat = p[i];
-  const double inv_l0_2 = 1.0 / (c.lattice.l0 * c.lattice.l0);
+  // e_j = r_ji w / r^2, so p_hat need not be known before the sum. The sums
+  // are scalars in registers and the arrays raw pointers: Eigen's sums and
+  // its stores, which may alias anything, kept them in memory (measured: a
+  // third slower).
+  const Vec2* const r = c.position.data();
+  const Kind* const kind = c.kind.data();
+  const double* const volume = c.volume.empty() ? nullptr : c.volume.data();
+  const double* const pr = p.data();
+  const double xi = r[i].x(), yi = r[i].y(), inv_l0_2 = 1.0 / (c.lattice.l0 * c.lattice.l0);
+  double p_hat = pr[i];
   int count = 0;
-  Vec2 sum_p = Vec2::Zero(), sum_e = Vec2::Zero();
-  Mat2 D = Mat2::Zero();
+  double spx = 0, spy = 0, sex = 0, sey = 0, dxx = 0, dxy = 0, dyy = 0;
   for (int j : c.neighbours.of(i)) {
-    if (!carries_pressure(c.kind[j])) continue;
-    const Vec2 rji = c.position[j] - c.position[i];
-    const double r2 = rji.squaredNorm();
+    if (!carries_pressure(kind[j])) continue;
+    const double x = r[j].x() - xi, y = r[j].y() - yi, r2 = x * x + y * y;
     if (r2 >= re2) continue;
-    const double w_r2 = c.kernel.w2(r2) / r2 * (c.volume.empty() ? 1.0 : c.volume[j] * inv_l0_2);
-    p_hat = std::min(p_hat, p[j]);
+    const double w_r2 = c.kernel.w2(r2) / r2 * (volume ? volume[j] * inv_l0_2 : 1.0);
+    p_hat = std::min(p_hat, pr[j]);
     ++count;
-    sum_p += p[j] * w_r2 * rji;
-    sum_e += w_r2 * rji;
-    D += w_r2 * (rji * rji.transpose());
+    const double ex = w_r2 * x, ey = w_r2 * y;
+    spx += pr[j] * ex, spy += pr[j] * ey;
+    sex += ex, sey += ey;
+    dxx += ex * x, dxy += ex * y, dyy += ey * y;
   }
-  p_hat = p[i] - min_pressure_weight * (p[i] - p_hat);
-  const Vec2 sum = sum_p - p_hat * sum_e;
+  p_hat = pr[i] - min_pressure_weight * (pr[i] - p_hat);
   const double scale = d / c.lattice.n0;
   PressureGradient out;
-  out.correction_matrix = scale * D;
-  out.gradient = scale * sum;
+  out.correction_matrix << scale * dxx, scale * dxy, scale * dxy, scale * dyy;
+  out.gradient = scale * Vec2(spx - p_hat * sex, spy - p_hat * sey);
   const Mat2& M = out.correction_matrix;
   const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
   if (count >= 4 && det >= 0.01) {
@@ -77,20 +92,22 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
 // The sums are a struct so that a pass that reads the same pairs for
 // something else (the solver's viscosity) can accumulate them on the way.
 struct VelocityGradientSum {
-  Mat2 G = Mat2::Zero(), D = Mat2::Zero();
+  double gxx = 0, gxy = 0, gyx = 0, gyy = 0, dxx = 0, dxy = 0, dyy = 0;  // scalars: see pressure_gradient
   int count = 0;
-  void add(const Vec2& rji, double r2, double w, const Vec2& vji) {
-    const double w_r2 = w / r2;
-    G += w_r2 * vji * rji.transpose();
-    D += w_r2 * rji * rji.transpose();
+  void add(const Vec2& rji, double r2, double w, const Vec2& vji) { add_scaled(rji, w / r2, vji); }
+  void add_scaled(const Vec2& rji, double w_r2, const Vec2& vji) {  // w_r2 = w / r^2
+    const double ex = w_r2 * rji.x(), ey = w_r2 * rji.y();
+    gxx += vji.x() * ex, gxy += vji.x() * ey, gyx += vji.y() * ex, gyy += vji.y() * ey;
+    dxx += ex * rji.x(), dxy += ex * rji.y(), dyy += ey * rji.y();
     ++count;
   }
   Mat2 gradient(double n0) const {
-    const double scale = 2.0 / n0, det = D(0, 0) * D(1, 1) - D(0, 1) * D(1, 0);
+    const double scale = 2.0 / n0, det = dxx * dyy - dxy * dxy;
     if (count < 4 || scale * scale * det < 0.01) return Mat2::Zero();
-    Mat2 inverse;
-    inverse << D(1, 1), -D(0, 1), -D(1, 0), D(0, 0);
-    return G * inverse / det;
+    // G D^-1 with D^-1 = [dyy -dxy; -dxy dxx] / det
+    Mat2 out;
+    out << gxx * dyy - gxy * dxy, gxy * dxx - gxx * dxy, gyx * dyy - gyy * dxy, gyy * dxx - gyx * dxy;
+    return out / det;
   }
 };
 

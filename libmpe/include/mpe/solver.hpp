@@ -82,6 +82,8 @@ class Solver {
   std::span<const int> cut_to_support(std::span<const Vec2> r, long i);
   void move_bodies(double t_new);
   void predictor();
+  template <bool Gradient, bool Fused>
+  void viscosity_pass();
   void pressure_at_predicted(bool evolve);
   void corrector();
 
@@ -121,6 +123,8 @@ class Solver {
   PhaseSeconds phases_;
   bool damping_ = false;  // settling phase
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any
+  const Stabiliser* fused_ = nullptr;    // the one whose pair viscosity the predictor's pass adds
+  std::optional<PairViscosity> pair_viscosity_;
 };
 
 }  // namespace mpe

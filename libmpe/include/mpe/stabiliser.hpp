@@ -2,11 +2,31 @@
 // Stabilisation of the explicit scheme (method.md §5, §11): artificial
 // viscosity, particle shifting, and whatever else is worth comparing.
 // A case may combine several; each hooks into the step where it acts.
+#include <array>
+#include <optional>
 #include <span>
 
 #include "mpe/free_surface.hpp"
 
 namespace mpe {
+
+// A pairwise viscosity over the pairs at r^k (method.md §5):
+//   a_i = (coefficient / n0) sum_j [(v_ji . r_ji) / ((r^2 + eps) r^2)] r_ji w(r)
+// over the pairs whose j is of a kind `with` admits, approaching pairs only
+// (v_ji . r_ji < 0) unless all_pairs. A stabiliser that is one lets the
+// solver add it in its own viscosity pass (Stabiliser::pair_viscosity)
+// instead of reading every pair once more.
+struct PairViscosity {
+  double coefficient = 0;  // m^2/s: alpha c r_e for the artificial viscosity
+  double eps = 0;          // m^2
+  bool all_pairs = false;
+  std::array<bool, 4> with{};  // by Kind
+  // The pair's term of the sum, before the coefficient, is factor * r_ji:
+  // vr = v_ji . r_ji, inv_r2 = 1 / r^2.
+  double factor(double vr, double r2, double inv_r2, double w) const {
+    return vr < 0 || all_pairs ? vr * w * inv_r2 / (r2 + eps) : 0.0;
+  }
+};
 
 class Stabiliser {
  public:
@@ -19,6 +39,10 @@ class Stabiliser {
   // True if add_acceleration reads the fluid velocity gradient: the solver
   // then computes it in its own viscosity pass (Configuration::velocity_gradient).
   virtual bool uses_velocity_gradient() const { return false; }
+  // A stabiliser whose predictor term is a PairViscosity returns it: the
+  // solver then evaluates it in its viscosity pass and does not call
+  // add_acceleration.
+  virtual std::optional<PairViscosity> pair_viscosity() const { return std::nullopt; }
   // After the corrector (step 5): displace fluid particles (m) to keep the
   // distribution regular. free_surface flags are those of the corrector.
   virtual void shift(const Configuration&, std::span<const Vec2> /*velocity*/,
