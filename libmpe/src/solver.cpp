@@ -396,11 +396,19 @@ void Solver::viscosity_pass() {
       const double x = r[j].x() - xi, y = r[j].y() - yi, du = v[j].x() - ui, dw = v[j].y() - wi;
       const double d2 = x * x + y * y, w = kernel.w2(d2);
       sx += du * w, sy += dw * w;
-      if constexpr (Gradient || Fused) {
-        const double inv_d2 = 1.0 / d2;
-        if (Gradient && kind[j] == Kind::fluid) grad.add_scaled(Vec2(x, y), w * inv_d2, Vec2(du, dw));
-        if (Fused && pv.with[static_cast<int>(kind[j])]) {
-          const double f = pv.factor(du * x + dw * y, d2, inv_d2, w);
+      if constexpr (Gradient && Fused) {
+        // One division for both: 1 / (r^2 (r^2 + eps)), and 1 / r^2 from it.
+        const double inv = 1.0 / (d2 * (d2 + pv.eps)), inv_d2 = (d2 + pv.eps) * inv;
+        if (kind[j] == Kind::fluid) grad.add_scaled(Vec2(x, y), w * inv_d2, Vec2(du, dw));
+        if (pv.with[static_cast<int>(kind[j])]) {
+          const double f = pv.factor(du * x + dw * y, w * inv);
+          px += f * x, py += f * y;
+        }
+      } else if constexpr (Gradient) {
+        if (kind[j] == Kind::fluid) grad.add(Vec2(x, y), d2, w, Vec2(du, dw));
+      } else if constexpr (Fused) {
+        if (pv.with[static_cast<int>(kind[j])]) {
+          const double f = pv.factor(du * x + dw * y, w / (d2 * (d2 + pv.eps)));
           px += f * x, py += f * y;
         }
       }

@@ -54,7 +54,7 @@ class ArtificialViscosity final : public Stabiliser {
         if (d2 >= re2) continue;
         Vec2 vji = v[j] - v[i];
         if (reconstruct_) vji -= (conf.kind[j] == Kind::fluid ? 0.5 * (grad[i] + grad[j]) : grad[i]) * rji;
-        sum += pairs_.factor(vji.dot(rji), d2, 1.0 / d2, conf.kernel.w2(d2)) * rji;
+        sum += pairs_.factor(vji.dot(rji), conf.kernel.w2(d2) / (d2 * (d2 + pairs_.eps))) * rji;
       }
       accel[i] += k * sum;
     }

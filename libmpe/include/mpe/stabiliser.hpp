@@ -22,10 +22,8 @@ struct PairViscosity {
   bool all_pairs = false;
   std::array<bool, 4> with{};  // by Kind
   // The pair's term of the sum, before the coefficient, is factor * r_ji:
-  // vr = v_ji . r_ji, inv_r2 = 1 / r^2.
-  double factor(double vr, double r2, double inv_r2, double w) const {
-    return vr < 0 || all_pairs ? vr * w * inv_r2 / (r2 + eps) : 0.0;
-  }
+  // vr = v_ji . r_ji, w_q = w / (r^2 (r^2 + eps)).
+  double factor(double vr, double w_q) const { return vr < 0 || all_pairs ? vr * w_q : 0.0; }
 };
 
 class Stabiliser {
