@@ -26,17 +26,18 @@ apt_install() {
 apt_install "${packages[@]}"
 
 # Python side, for the interpreter on PATH (the one CMake builds the module
-# for): numpy, pyvista (with pip's VTK), matplotlib and pytest from PyPI.
+# for): numpy, pyvista (with pip's VTK), matplotlib, pytest and Dask's
+# distributed scheduler (python -m mpe sweep) from PyPI.
 # Where the system Python refuses pip (PEP 668), Debian's own packages serve
 # what they can and pip adds pyvista beside them.
-if ! python3 -c "import numpy, pytest, matplotlib, pyvista" 2>/dev/null; then
+if ! python3 -c "import numpy, pytest, matplotlib, pyvista, dask.distributed" 2>/dev/null; then
   stdlib=$(python3 -c 'import sysconfig; print(sysconfig.get_path("stdlib"))')
   if [ -e "$stdlib/EXTERNALLY-MANAGED" ]; then
     apt_install python3-pip python3-numpy python3-pytest python3-matplotlib
-    python3 -m pip install --quiet --disable-pip-version-check --break-system-packages pyvista
+    python3 -m pip install --quiet --disable-pip-version-check --break-system-packages pyvista "dask[distributed]"
   else
     python3 -m pip --version >/dev/null 2>&1 || apt_install python3-pip
-    python3 -m pip install --quiet --disable-pip-version-check numpy pyvista matplotlib pytest
+    python3 -m pip install --quiet --disable-pip-version-check numpy pyvista matplotlib pytest "dask[distributed]"
   fi
 fi
 echo "setup: all build dependencies present"

@@ -83,6 +83,27 @@ def _studies(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from . import sweep
+
+    out = Path(args.out)
+    if args.speed_accuracy:
+        if args.cases or args.l0 or args.set:
+            raise ValueError("--speed-accuracy runs its own grid: give no cases, --l0 or --set")
+        rows = sweep.speed_accuracy(Path(args.source).resolve(), Path(args.speed_accuracy), out,
+                                    level="coarse" if args.coarse else "full", scheduler=args.scheduler,
+                                    workers=args.workers, threads=args.threads)
+        print(f"written: {args.speed_accuracy}/speed_accuracy.csv, speed_accuracy.png")
+    else:
+        if not args.cases:
+            raise ValueError("give at least one case (or --speed-accuracy DOCS)")
+        points = sweep.grid(args.cases, args.l0 or (), args.set or ())
+        rows = sweep.sweep(points, out, scheduler=args.scheduler, workers=args.workers, threads=args.threads)
+    failed = [r for r in rows if r["status"] != "ok"]
+    print(f"written: {out / 'results.csv'} ({len(rows) - len(failed)} ok, {len(failed)} failed)")
+    return 1 if failed else 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mpe", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -122,6 +143,24 @@ def main(argv=None) -> int:
     s.add_argument("--reuse", action="store_true",
                    help="keep the metrics of runs already in --out for the same case and l0")
     s.set_defaults(func=_studies)
+
+    w = sub.add_parser("sweep", help="run a grid of cases as Dask tasks, one CSV of their metrics and cost")
+    w.add_argument("cases", nargs="*", help="TOML cases")
+    w.add_argument("--l0", type=float, nargs="+", help="particle spacings (m): an axis of the grid")
+    w.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a case key; a key given several times is an axis of the grid")
+    w.add_argument("--out", default="out/sweep", help="directory for the runs and results.csv (default out/sweep)")
+    w.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a running Dask scheduler (tcp://host:8786); default: a LocalCluster on this machine")
+    w.add_argument("--workers", type=int, default=1,
+                   help="LocalCluster worker processes, one run each at a time (default 1)")
+    w.add_argument("--threads", type=int, help="OpenMP threads per run (default: the cores over the workers)")
+    w.add_argument("--speed-accuracy", metavar="DOCS",
+                   help="run the speed-against-accuracy grid (study 1 and the Lee soliton, four resolutions, "
+                        "two stabilisers) and write DOCS/speed_accuracy.csv and .png")
+    w.add_argument("--coarse", action="store_true", help="with --speed-accuracy: a small grid that runs in minutes")
+    w.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
+    w.set_defaults(func=_sweep)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
