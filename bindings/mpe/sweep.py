@@ -231,12 +231,13 @@ def speed_accuracy_points(source, level="full"):
     lee_scene = ["scene.tank.length=4.0", "body.0.x_center=0.5", "time.end=4.0" if level == "full" else "time.end=1.5"]
     small_scene = [] if level == "full" else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
     small_T = studies.MICHELE_T if level == "full" else [1.05, 4.2]
+    small_case = source / "cases" / "gaussian_small.toml"
+    h = studies._case(source, "gaussian_small", []).depth
     points = []
     for variant, overrides in variants:
         for n in small:
-            points.append({"study": "small_gaussian", "variant": variant, "T": small_T,
-                           "case": str(source / "cases" / "gaussian_small.toml"),
-                           "overrides": list(overrides) + small_scene + [f"scene.l0={0.04 / n!r}"]})
+            points.append({"study": "small_gaussian", "variant": variant, "T": small_T, "case": str(small_case),
+                           "overrides": list(overrides) + small_scene + [f"scene.l0={h / n!r}"]})
         for l0 in lee:
             points.append({"study": "lee_fr101", "variant": variant, "case": str(source / "cases" / "lee_fr101.toml"),
                            "overrides": list(overrides) + lee_scene + [f"scene.l0={l0!r}"]})

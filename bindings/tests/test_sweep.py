@@ -73,10 +73,17 @@ def test_speed_accuracy_grid_and_chart(tmp_path):
             assert sum(p["study"] == study and p["variant"] == variant for p in points) == 4
     assert len({sweep.point_id(p) for p in points}) == 16
     # The chart from rows as the sweep writes them (one failed point, one without the metric).
+    small_h = {0.2 / n for n in (20, 25, 30, 40)}  # gaussian_small: h = 0.2 m
+    lee_h = {0.04 / n for n in (8, 10, 40 / 3, 16)}  # lee_fr101: h = 0.04 m
+    l0s = {p["study"]: set() for p in points}
+    for p in points:
+        l0s[p["study"]].add(float(p["overrides"][-1].split("=")[1]))
+    assert sorted(l0s["small_gaussian"]) == pytest.approx(sorted(small_h))
+    assert sorted(l0s["lee_fr101"]) == pytest.approx(sorted(lee_h))
     rows = []
     for p in points:
         l0 = float(p["overrides"][-1].split("=")[1])
-        depth = 0.04
+        depth = 0.2 if p["study"] == "small_gaussian" else 0.04
         rows.append({"study": p["study"], "variant": p["variant"], "status": "ok", "l0_over_h": l0 / depth,
                      "wall_seconds": 0.01 * (depth / l0) ** 3, "particle_steps": 1e3 * (depth / l0) ** 3,
                      "max_error_over_A": 0.1 * l0 / depth if p["study"] == "small_gaussian" else "",
