@@ -66,6 +66,14 @@ def _crest(m, key):
     return v if v is not None else ""
 
 
+def _row(point, pid, **values):
+    """A row of results.csv for `point`: its names, the rest empty unless given."""
+    row = {k: "" for k in COLUMNS}
+    row.update(id=pid, study=point.get("study", ""), variant=point.get("variant", ""), case=point["case"],
+               overrides="; ".join(point["overrides"]), **values)
+    return row
+
+
 def run_point(point, out, threads):
     """Run one point into out/<id>/ and return its row (never raises: a
     failure is a row with status "error")."""
@@ -74,14 +82,11 @@ def run_point(point, out, threads):
 
     pid = point_id(point)
     d = Path(out) / pid
-    row = {k: "" for k in COLUMNS}
-    row.update(id=pid, study=point.get("study", ""), variant=point.get("variant", ""), case=point["case"],
-               overrides="; ".join(point["overrides"]), threads=threads)
+    row = _row(point, pid, threads=threads)
     try:
         case = _core.load_case(point["case"], point["overrides"])
         row.update(l0=case.l0, l0_over_h=case.l0 / case.depth)
         d.mkdir(parents=True, exist_ok=True)
-        _core.set_threads(int(threads))
         if len(case.bodies) == 1:
             m = validate(case, d, T=point.get("T"), threads=threads, progress=False)
             r = m["run"]
@@ -160,14 +165,14 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
     if not 1 <= threads <= 4096:
         raise ValueError(f"--threads = {threads} is out of range [1, 4096]")
     rows = {pid: _finished(out, pid) for pid in ids}
-    todo = [(p, pid) for p, pid in zip(points, ids) if rows[pid] is None]
-    log(f"sweep: {len(points)} points, {len(points) - len(todo)} already done, {len(todo)} to run")
+    pending = [(p, pid) for p, pid in zip(points, ids) if rows[pid] is None]
+    log(f"sweep: {len(points)} points, {len(points) - len(pending)} already done, {len(pending)} to run")
 
     def flush():
         write_csv(out / csv_name, [rows[pid] for pid in ids if rows[pid] is not None])
 
     flush()
-    if todo:
+    if pending:
         cluster = None
         if scheduler is None:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
@@ -177,16 +182,13 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
             client = Client(scheduler)
         try:
             futures = {client.submit(run_point, p, str(out), threads, key=f"mpe-{pid}", pure=False): (p, pid)
-                       for p, pid in todo}
+                       for p, pid in pending}
             for fut in as_completed(futures):
                 p, pid = futures[fut]
                 try:
                     row = fut.result()
                 except Exception as e:  # noqa: BLE001 - the worker itself died
-                    row = {k: "" for k in COLUMNS}
-                    row.update(id=pid, study=p.get("study", ""), variant=p.get("variant", ""), case=p["case"],
-                               overrides="; ".join(p["overrides"]), status="error",
-                               error=f"worker lost: {type(e).__name__}: {e}")
+                    row = _row(p, pid, status="error", error=f"worker lost: {type(e).__name__}: {e}")
                 rows[pid] = row
                 _save_row(out, row)
                 flush()
@@ -197,18 +199,6 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
             if cluster is not None:
                 cluster.close()
     return [rows[pid] for pid in ids]
-
-
-def read_csv(path):
-    """Rows of a results.csv, numbers as floats (NaN where empty)."""
-    def num(v):
-        try:
-            return float(v)
-        except ValueError:
-            return math.nan if v == "" else v
-    with open(path, newline="") as f:
-        return [{k: (num(v) if k not in ("id", "case", "overrides", "status", "error") else v)
-                 for k, v in r.items()} for r in csv.DictReader(f)]
 
 
 # --------------------------------------------------------------------------

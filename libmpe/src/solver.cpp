@@ -427,6 +427,7 @@ void Solver::pressure_at_predicted(bool evolve) {
   auto& n_eos = particles_.number_density;
   const auto& volume = particles_.volume;
   const double inv_l0_2 = 1.0 / (case_.l0 * case_.l0);
+  const Vec2* const rs = r_star_.data();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     // Each neighbour counts with its volume in l0^2 (1 on the lattice).
@@ -434,7 +435,6 @@ void Solver::pressure_at_predicted(bool evolve) {
     double sum = 0;
     if (particles_.kind[i] == Kind::dummy) near_.count[i] = 0;
     else {
-      const Vec2* const rs = r_star_.data();
       const double xi = rs[i].x(), yi = rs[i].y();
       for (int j : cut_to_support(r_star_, i)) {
         const double x = rs[j].x() - xi, y = rs[j].y() - yi;
