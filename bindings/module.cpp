@@ -273,6 +273,15 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("dt", [](const Simulation& s) { return s.solver.dt(); })
       .def_property_readonly("dt_limit", [](const Simulation& s) { return s.solver.dt_limit(); })
       .def_property_readonly("sound_speed", [](const Simulation& s) { return s.solver.context().sound_speed; })
+      .def_property_readonly("profile", [](const Simulation& s) {
+             const PhaseSeconds& ph = s.solver.phase_seconds();
+             py::dict d;
+             d["neighbours"] = ph.neighbours, d["bodies"] = ph.bodies, d["viscosity"] = ph.viscosity;
+             d["density_surface"] = ph.density_surface, d["pressure_gradient"] = ph.pressure_gradient;
+             d["neighbour_builds"] = s.solver.neighbour_builds(), d["list_refreshes"] = s.solver.list_refreshes();
+             return d;
+           }, "Wall seconds in each phase of the step since the relaxation, and the neighbour-list "
+              "rebuilds and movers' refreshes so far (as mpe bench reports them).")
       .def_property_readonly("positions", [](py::object self) {
         return view(self.cast<const Simulation&>().solver.particles().position, self);
       }, "(N, 2) float64 view, m")

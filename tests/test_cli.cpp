@@ -40,7 +40,8 @@ TEST_CASE("mpe run writes the series, gauges and run.json", "[cli]") {
   const std::string json = read(out / "run.json");
   for (const char* key : {"\"particles\"", "\"fluid\"", "\"wall\"", "\"dummy\"", "\"total\"", "\"steps\"",
                           "\"dt\"", "\"t_end\"", "\"threads\": 1", "\"wall_seconds\"",
-                          "\"us_per_particle_step\""})
+                          "\"us_per_particle_step\"", "\"list_refreshes\"", "\"phase_seconds\"",
+                          "\"pressure_gradient\""})
     CHECK(json.find(key) != std::string::npos);
   const std::string pvd = read(out / "particles.pvd");
   CHECK(pvd.find("timestep=\"0\"") != std::string::npos);

@@ -216,7 +216,8 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     n = sim.counts
     out.run = {"particles": n, "steps": sim.steps, "dt": sim.dt, "t_end": sim.time,
                "setup_seconds": setup, "wall_seconds": wall,
-               "us_per_particle_step_wall": wall * 1e6 / max(n["total"] * sim.steps, 1)}
+               "us_per_particle_step_wall": wall * 1e6 / max(n["total"] * sim.steps, 1),
+               "profile": sim.profile}
     return out
 
 

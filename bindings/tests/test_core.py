@@ -142,6 +142,20 @@ def test_errors_reach_python_with_the_core_message():
     assert issubclass(mpe.CaseError, ValueError)
 
 
+def test_profile_times_the_phases_of_the_steps_since_the_relaxation():
+    import time
+    sim = mpe.Simulation(small_tank())
+    assert sum(v for k, v in sim.profile.items() if k not in ("neighbour_builds", "list_refreshes")) == 0
+    start = time.perf_counter()
+    sim.step(20)
+    wall = time.perf_counter() - start
+    prof = sim.profile
+    phases = [prof[k] for k in ("neighbours", "bodies", "viscosity", "density_surface", "pressure_gradient")]
+    assert all(p >= 0 for p in phases) and prof["viscosity"] > 0 and prof["pressure_gradient"] > 0
+    assert sum(phases) <= wall
+    assert prof["neighbour_builds"] >= 1
+
+
 def test_run_writes_the_output_and_reports_progress(tmp_path):
     c = small_tank()
     c.t_end = 0.01

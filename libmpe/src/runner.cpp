@@ -253,6 +253,13 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   j.field("step_seconds", r.step_seconds);
   j.field("us_per_particle_step", r.us_per_particle_step);
   j.field("neighbour_builds", s.neighbour_builds());
+  j.field("list_refreshes", s.list_refreshes());
+  // Wall seconds in each phase of the step since the relaxation (the
+  // benchmark's phases over the whole run).
+  const PhaseSeconds& ph = s.phase_seconds();
+  j.key("phase_seconds").begin_object().field("neighbours", ph.neighbours).field("bodies", ph.bodies)
+      .field("viscosity", ph.viscosity).field("density_surface", ph.density_surface)
+      .field("pressure_gradient", ph.pressure_gradient).end_object();
   j.field("max_fluid_speed", s.max_fluid_speed());
   j.field("frames", r.frames);
   j.field("stopped", r.stopped);

@@ -348,6 +348,7 @@ void Solver::settle(double duration, double tau) {
     if (particles_.kind[i] == Kind::fluid) particles_.velocity[i].setZero();
   time_ = 0;
   steps_ = 0;
+  phases_ = PhaseSeconds{};  // a run's profile starts with the run
 }
 
 // How far the top row of a column filled to y_hi sinks while it relaxes (m):
