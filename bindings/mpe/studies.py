@@ -75,6 +75,10 @@ def _order(l0, err):
 
 
 def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=False):
+    """Study 1: the error against linear theory (the issue's measure) and
+    against second-order theory, which differs from linear by 0.03 A at
+    T = 6.3 here (A/h = 0.025 near resonance): linear theory stops being a
+    reference for errors below that."""
     base = _case(source, "gaussian_small", [])
     h, A = base.depth, body_amplitude(base)
     runs = []
@@ -83,27 +87,31 @@ def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=
     for n in SMALL_RESOLUTIONS[level]:
         case = _case(source, "gaussian_small", [f"scene.l0={h / n!r}"] + extra)
         m = _validate(case, out / f"small_h{n}", reuse, T=T, threads=threads, progress=progress,
-                     label=f"A = 0.005 m, l0 = h/{n}")
+                     label=f"A = 0.005 m, l0 = h/{n}", second_order=True)
         runs.append((n, m))
     l0 = [h / n for n, _ in runs]
     full = [m["max_error_over_A"] for _, m in runs]
+    second = [m["max_error_over_A_second_order"] for _, m in runs]
     rms = [max(r["rms_error_over_A"] for r in m["profiles"]) for _, m in runs]
     summary = {"l0": l0, "max_error_over_A": full, "rms_error_over_A": rms,
-               "order": _order(l0, full), "order_rms": _order(l0, rms),
+               "max_error_over_A_second_order": second,
+               "order": _order(l0, full), "order_rms": _order(l0, rms), "order_second_order": _order(l0, second),
                "runs": {f"h/{n}": m for n, m in runs}}
     rows = [[f"h/{n}", f"{A / (h / n):.2f}", f"{m['run']['particles']['total']:,}",
-             f"{m['run']['wall_seconds']:.0f}", f"{m['max_error_over_A']:.3f}", f"{e:.3f}"]
-            + [f"{r['max_error_over_A']:.3f}" for r in m["profiles"]]
-            for (n, m), e in zip(runs, rms)]
-    table = markdown_table(["l0", "A / l0", "particles", "wall s", "max err / A", "rms err / A (worst T)"]
-                           + [f"max err / A at T = {t}" for t in T], rows)
-    _plot_convergence(np.array(l0) / h, full, rms, summary["order"], out / "small_convergence.png")
+             f"{m['run']['wall_seconds']:.0f}", f"{m['max_error_over_A']:.3f}", f"{e:.3f}", f"{e2:.3f}"]
+            + [f"{r['max_error_over_A']:.3f} / {r['max_error_over_A_second_order']:.3f}" for r in m["profiles"]]
+            for (n, m), e, e2 in zip(runs, rms, second)]
+    table = markdown_table(["l0", "A / l0", "particles", "wall s", "max err / A", "rms err / A (worst T)",
+                            "max err / A, second order"]
+                           + [f"max err / A at T = {t}, linear / second order" for t in T], rows)
+    _plot_convergence(np.array(l0) / h, full, rms, second, summary["order"], out / "small_convergence.png")
     table += (f"\nObserved order of the error against l0 (least squares over the resolutions): "
-              f"{summary['order']:.2f} for the max, {summary['order_rms']:.2f} for the rms.\n")
+              f"{summary['order']:.2f} for the max, {summary['order_rms']:.2f} for the rms against linear "
+              f"theory; {summary['order_second_order']:.2f} for the max against second-order theory.\n")
     return summary, table
 
 
-def _plot_convergence(x, err_max, err_rms, order, path):
+def _plot_convergence(x, err_max, err_rms, err_second, order, path):
     """Errors against x = l0 / h, log-log, with a first-order line."""
     from .plot import _figure
 
@@ -111,6 +119,7 @@ def _plot_convergence(x, err_max, err_rms, order, path):
     ax = fig.subplots(1, 1)
     ax.loglog(x, err_max, "o-", color="k", label="max |η − η_lin| / A")
     ax.loglog(x, err_rms, "s--", color="tab:blue", label="rms / A (worst T)")
+    ax.loglog(x, err_second, "^-", color="tab:green", label="max |η − η_2nd| / A")
     ax.loglog(x, err_max[0] * (x / x[0]), ":", color="0.5", label="first order")
     ax.axhline(0.02, color="tab:red", lw=0.8, label="target 0.02 at h/40")
     ax.set_xlabel("l0 / h")
@@ -124,28 +133,67 @@ def _plot_convergence(x, err_max, err_rms, order, path):
 def study_paper_gaussian(source, out, level, threads=None, progress=None, reuse=False):
     paper = _case(source, "gaussian_michele", [])
     # coarse: the shipped h/10 variant (seconds), at the same three times
-    case = paper if level == "full" else _case(source, "gaussian_michele_coarse", [])
+    name = "gaussian_michele" if level == "full" else "gaussian_michele_coarse"
+    case = _case(source, name, [])
+    A = body_amplitude(case)
     m = _validate(case, out / "paper_gaussian", reuse, T=MICHELE_T, threads=threads, progress=progress,
-                 label=f"A = 0.045 m, l0 = {case.l0:g} m", second_order=True)
+                 label=f"A = {A:g} m, l0 = {case.l0:g} m", second_order=True)
+    # The same at half the amplitude: how MPE - second order scales with A
+    # tells the method's error (about linear in A) from the remainder of the
+    # theory's series (third order and up, A^3 and faster).
+    half = _validate(_case(source, name, [f"body.0.shape.amplitude={A / 2!r}"]), out / "paper_gaussian_half",
+                     reuse, T=MICHELE_T, threads=threads, progress=progress,
+                     label=f"A = {A / 2:g} m, l0 = {case.l0:g} m", second_order=True)
+    m["half_amplitude"] = {"A": A / 2, "profiles": half["profiles"],
+                           "max_diff_second_order": half["max_diff_second_order"]}
     return m, paper_gaussian_table(m, paper.l0)
+
+
+def amplitude_exponent(full, half):
+    """p in |diff| ~ A^p from the differences at A and A/2 (nan if either is 0)."""
+    if full == 0 or half == 0:
+        return math.nan
+    return math.log2(abs(full) / abs(half))
 
 
 def paper_gaussian_table(m, paper_l0):
     """Study 2's tables: against linear theory, then against second-order
     theory in the form of the paper's Table 2, with the target (in h) at the
-    paper's resolution `paper_l0` and whether this run meets it."""
+    paper's resolution `paper_l0` and whether this run meets it; then the
+    differences at half the amplitude and their scaling with A."""
     worst = m["max_diff_second_order"]
     if m["l0"] == paper_l0:
         verdict = "met" if worst <= MICHELE_TARGET else "**not met**"
     else:
         verdict = f"the target is for l0 = {paper_l0:g} m, not this resolution"
-    return (profile_table(m["profiles"])
+    text = (profile_table(m["profiles"])
             + "\nAgainst second-order theory (`mpe.reference.second_order_moving_bed`), "
               "the form of the paper's Table 2 (Δ = MPE − theory):\n\n"
             + second_order_table(m["profiles"])
             + f"\nTarget: |Δ crest| and |Δ trough| ≤ {MICHELE_TARGET:g} h against second order at the "
               f"paper's resolution (l0 = {paper_l0:g} m), where the paper's MPE reaches 0.002-0.006 h. "
               f"Here (l0 = {m['l0']:g} m) the largest is {worst:.4f} h: {verdict}.\n")
+    half = m.get("half_amplitude")
+    if half:
+        rows = []
+        for r, q in zip(m["profiles"], half["profiles"]):
+            row = [f"{r['T']:.2f}"]
+            for w in ("crest", "trough"):
+                d, d2 = r[f"{w}_diff_second_order"], q[f"{w}_diff_second_order"]
+                # the theory's own series: the second-order part, and the next
+                # term's size if the series went on geometrically, |η2|² / |η1|
+                eta2 = r[f"{w}_second_order"] - r[f"{w}_linear"]
+                row += [f"{eta2:+.4f}", f"{eta2 ** 2 / abs(r[f'{w}_linear']):.4f}", f"{d:+.4f}", f"{d2:+.4f}",
+                        f"{amplitude_exponent(d, d2):.1f}"]
+            rows.append(row)
+        text += ("\nThe same at half the amplitude (A = " + f"{half['A']:g}" + " m). Δ ~ A^p: a method error "
+                 "grows about linearly with A (p ≈ 1), the remainder of the theory's series as A³ or faster "
+                 "(p ≥ 3); the size of that remainder is estimated as |η2|² / |η1| at the extremum "
+                 "(η2: the second-order part):\n\n"
+                 + markdown_table(["T", "crest η2 (h)", "crest remainder ~ (h)", "Δ crest at A", "Δ crest at A/2",
+                                   "p", "trough η2 (h)", "trough remainder ~ (h)", "Δ trough at A",
+                                   "Δ trough at A/2", "p"], rows))
+    return text
 
 
 def study_lee(source, out, level, threads=None, progress=None, reuse=False):

@@ -654,6 +654,8 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     metrics["max_error_over_A"] = max((r["max_error_over_A"] for r in metrics["profiles"]), default=math.nan)
     if second_order:
         metrics["max_diff_second_order"] = max_diff_second_order(metrics["profiles"])
+        metrics["max_error_over_A_second_order"] = max(r["max_error_over_A_second_order"]
+                                                        for r in metrics["profiles"])
     if shown.times:
         plot_profiles(case, shown, out / "profiles.png", truncated_too=truncated_too,
                       second_order=second_order, title=name)

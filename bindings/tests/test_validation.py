@@ -31,6 +31,9 @@ def test_small_gaussian_follows_linear_theory(out):
         # stood l0/2 too tall, or viscosity dragging the water along the
         # moving bed, gave 0.6-2.8 A). Convergence with l0 is the full study's.
         assert m["max_error_over_A"] < 0.3, m["profiles"]
+        # Second order differs from linear by 0.01 A or less by T = 4.2 (the
+        # coarse level's last time): the two errors nearly agree here.
+        assert m["max_error_over_A_second_order"] == pytest.approx(m["max_error_over_A"], abs=0.03)
         for r in m["profiles"]:
             # Crest within 0.005 h (A/5) of linear theory (measured 0.001-0.0035 h).
             assert abs(r["crest_diff"]) < 0.005, r
@@ -38,7 +41,8 @@ def test_small_gaussian_follows_linear_theory(out):
     assert (out / "small_h30" / "profiles.png").stat().st_size > 10_000
     saved = json.loads((out / "small_h30" / "metrics.json").read_text())
     assert saved["max_error_over_A"] == pytest.approx(fine["max_error_over_A"])
-    assert "| h/20 |" in table and "Observed order" in table
+    assert "| h/20 |" in table and "Observed order" in table and "second-order theory" in table
+    assert math.isfinite(summary["order_second_order"])
 
 
 @pytest.fixture(scope="module")
@@ -67,9 +71,23 @@ def test_paper_gaussian_against_second_order_theory(paper_gaussian, out):
     saved = json.loads((out / "paper_gaussian" / "metrics.json").read_text())
     assert saved["profiles"][-1]["trough_second_order"] == pytest.approx(rows[-1]["trough_second_order"])
     written = (out / "paper_gaussian" / "table.md").read_text()
-    for text in (written, table):   # the linear table, then the Table 2 form: a row per T in each
-        assert "2nd order" in text and text.count("| 6.30 |") == 2
+    # the linear table, then the Table 2 form, then (in the study's table) the half amplitude: a row per T in each
+    for text, tables in ((written, 2), (table, 3)):
+        assert "2nd order" in text and text.count("| 6.30 |") == tables
     assert f"≤ {studies.MICHELE_TARGET:g} h" in table
+    # The half-amplitude run beside it, and the exponent of A in the differences.
+    half = m["half_amplitude"]
+    assert half["A"] == pytest.approx(0.0225)
+    assert [r["T"] for r in half["profiles"]] == pytest.approx(studies.MICHELE_T, abs=0.01)
+    for r, q in zip(rows, half["profiles"]):
+        # The second-order part scales as A^2: a quarter at half the amplitude
+        # (measured at the paper's resolution: 1/4.0-1/4.4, extremum to extremum).
+        for w in ("crest", "trough"):
+            assert (q[f"{w}_second_order"] - q[f"{w}_linear"]) == pytest.approx(
+                (r[f"{w}_second_order"] - r[f"{w}_linear"]) / 4, rel=0.15)
+    assert "half the amplitude" in table
+    assert studies.amplitude_exponent(0.008, -0.001) == pytest.approx(3.0)
+    assert math.isnan(studies.amplitude_exponent(0.0, 0.001))
 
 
 def test_paper_gaussian_docs_section_has_table_2(paper_gaussian, out, tmp_path):
@@ -78,7 +96,7 @@ def test_paper_gaussian_docs_section_has_table_2(paper_gaussian, out, tmp_path):
     page = studies.write_docs(out, tmp_path / "docs").read_text()
     section = page.split("## 2. ")[1].split("\n## ")[0]
     assert "Table 2" in section and f"≤ {studies.MICHELE_TARGET:g} h" in section
-    assert section.count("| 4.20 |") == 2
+    assert section.count("| 4.20 |") == 3  # linear, Table 2, half amplitude
     assert (tmp_path / "docs" / "validation" / "paper_gaussian_profiles.png").stat().st_size > 10_000
 
 
