@@ -44,7 +44,7 @@ TEST_CASE("still water stays still for 2 s (default stabiliser)", "[physics][sti
               "bed pressure %.4f rho g h at 2 s\n",
               vrms / sgh, vmax / sgh, eta / l0, p_bed);
   CHECK(vrms <= 0.002 * sgh);
-  CHECK(vmax <= 0.01 * sgh);  // measured 0.0068
+  CHECK(vmax <= 0.01 * sgh);  // measured 0.0099 (0.0088 with the artificial viscosity's walls at rest)
   CHECK(eta <= 0.05 * l0);
   // The first wall layer carries the weight of the weakly compressible
   // column: rho g h and 1-2 % more (the rest-state test checks it to 1.5 %).

@@ -52,6 +52,10 @@ SENSITIVITY = [
     ("rigid body instead of a deforming bed", ['body.0.mode="rigid"']),
 ]
 MICHELE_T = [1.05, 4.2, 6.3]
+# Study 1's scene at the coarse level: the flume from x = 0 (not -1 m) to
+# 3.5 m and the run to T = 4.2, where the upstream wall is still too far to
+# matter at these resolutions.
+SMALL_COARSE = ["scene.tank.x0=0.0", "scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
 # Study 2's target: |MPE - second order| of crests and troughs, in h, at the
 # paper's resolution (the paper's MPE reaches 0.002-0.006 h, its Table 2).
 MICHELE_TARGET = 0.003
@@ -82,7 +86,7 @@ def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=
     base = _case(source, "gaussian_small", [])
     h, A = base.depth, body_amplitude(base)
     runs = []
-    extra = [] if level == "full" else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+    extra = [] if level == "full" else SMALL_COARSE
     T = MICHELE_T if level == "full" else [1.05, 4.2]
     for n in SMALL_RESOLUTIONS[level]:
         case = _case(source, "gaussian_small", [f"scene.l0={h / n!r}"] + extra)
@@ -251,7 +255,7 @@ def study_oscillating(source, out, level, threads=None, progress=None, reuse=Fal
 
 def study_sensitivity(source, out, level, threads=None, progress=None, reuse=False):
     n = 30 if level == "full" else 20
-    extra = [] if level == "full" else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+    extra = [] if level == "full" else SMALL_COARSE
     T = MICHELE_T if level == "full" else [1.05, 4.2]
     variants = SENSITIVITY if level == "full" else SENSITIVITY[:2]
     results, rows = {}, []
@@ -280,7 +284,7 @@ def study_sensitivity(source, out, level, threads=None, progress=None, reuse=Fal
 # soliton's decay over its whole run is study 3's.
 FV = 'type="filtered_viscosity",coefficient='
 STABILISERS = [
-    ("filtered viscosity 0.05 + artificial viscosity 0.02 (default)", []),
+    ("filtered viscosity 0.05 + artificial viscosity 0.02 on fluid pairs (default)", []),
     # the minimum pressure at the paper's full weight (the default until it was halved)
     ("as default, minimum-pressure weight 1", ["physics.min_pressure_weight=1"]),
     ("filtered viscosity 0.05 alone", [_stab(FV + "0.05")]),
@@ -296,6 +300,10 @@ STABILISERS = [
      [_stab('type="bulk_viscosity",coefficient=0.05', AV + "0.02")]),
     ("particle shifting 0.01 + artificial viscosity 0.02", [_stab('type="shifting"', AV + "0.02")]),
     ("density diffusion 0.1 + artificial viscosity 0.02", [_stab('type="density_diffusion"', AV + "0.02")]),
+    # the default pair until the soliton's decay was traced to the walls at
+    # rest in the artificial viscosity's sum (a bed friction)
+    ("as default, artificial viscosity with the walls at rest",
+     [_stab(FV + "0.05", AV + '0.02,walls="fixed"')]),
 ]
 STABILISER_TARGETS = {"vrms": 0.002, "vmax": 0.01, "eta": 0.05, "small": 0.05}
 
@@ -352,7 +360,7 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
     variants = STABILISERS if full else [STABILISERS[0], STABILISERS[6]]  # the default, the former default
     still_over = [] if full else ["time.end=0.5"]
     n = 30 if full else 20
-    small_extra = [] if full else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+    small_extra = [] if full else SMALL_COARSE
     T = MICHELE_T if full else [1.05, 4.2]
     # the flume cut short, its gauges moved into it (soliton_crest reads the surface itself)
     lee_over = (["scene.tank.length=2.0", "body.0.x_center=0.4", "time.end=1.4", "gauge.0.x=1.5", "gauge.1.x=1.8"]

@@ -219,7 +219,7 @@ def speed_accuracy_points(source, level="full"):
     small = [20, 25, 30, 40] if level == "full" else [20, 25]
     lee = [0.005, 0.004, 0.003, 0.0025] if level == "full" else [0.005, 0.004]
     lee_scene = ["scene.tank.length=4.0", "body.0.x_center=0.5", "time.end=4.0" if level == "full" else "time.end=1.5"]
-    small_scene = [] if level == "full" else ["scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+    small_scene = [] if level == "full" else studies.SMALL_COARSE
     small_T = studies.MICHELE_T if level == "full" else [1.05, 4.2]
     small_case = source / "cases" / "gaussian_small.toml"
     h = studies._case(source, "gaussian_small", []).depth

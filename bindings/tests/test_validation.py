@@ -105,17 +105,18 @@ def test_lee_leading_crest_travels_at_the_kdv_speed(out):
     c = results["101"]["leading_crest"]
     # At Fr = 1.01 an elevation forms on the bump's front and leads it. Its
     # speed against KdV's sqrt(gh)(1 + a/2h) for the measured a: within 4 %
-    # (measured -0.6 %, and +1.35 % against Laitone's second-order speed; the
+    # (measured +0.2 %, and +2.2 % against Laitone's second-order speed; the
     # full study's target is 2 %; at h/10 and t < 2.6 s the crest is still
     # growing, which lags its speed behind the one of its amplitude).
     assert c["a_over_h"] > 0.1
     assert abs(c["speed_error"]) < 0.04, c
     assert c["speed"] > c["body_speed"]  # it outruns the bump
     # What the stabiliser takes from the soliton: at h/10 the crest is still
-    # growing over the second half of the record (1.7-2.6 s), by +21.9 % with
-    # the default stabiliser and +10.5 % with the former default (artificial
-    # viscosity alpha = 0.1 alone, minimum-pressure weight 1); the bound lies
-    # between them.
+    # growing over the second half of the record (1.7-2.6 s), by +24.2 % with
+    # the default stabiliser (+21.9 % with its artificial viscosity's walls at
+    # rest in the sum, the default before) and +10.5 % with the former default
+    # (artificial viscosity alpha = 0.1 alone, minimum-pressure weight 1); the
+    # bound lies between them.
     assert c["height_change"]["change"] > 0.16, c["height_change"]
     assert (out / "lee_fr101" / "crest_track.png").exists()
 

@@ -27,7 +27,7 @@ const std::string av(double alpha) {
 
 const std::vector<Variant> variants{
     {"default: staggered fill, relaxation, minimum-pressure weight 0.5, filtered viscosity 0.05 + "
-     "artificial viscosity 0.02",
+     "artificial viscosity 0.02 on fluid pairs",
      {}},
     {"as default, square lattice", {"scene.lattice=square"}},
     {"as default, no relaxation", {"scene.settle_time=0"}},
@@ -54,6 +54,9 @@ const std::vector<Variant> variants{
     {"as default, minimum-pressure weight 0.3", {"physics.min_pressure_weight=0.3"}},
     {"as default, minimum-pressure weight 0.2", {"physics.min_pressure_weight=0.2"}},
     {"as default, minimum-pressure weight 0.1", {"physics.min_pressure_weight=0.1"}},
+    // the default until the soliton's decay was traced to its bed friction
+    {"as default, artificial viscosity with the walls at rest (walls = \"fixed\")",
+     {"stabiliser=[{type=\"filtered_viscosity\"},{type=\"artificial_viscosity\",alpha=0.02,walls=\"fixed\"}]"}},
 };
 
 }  // namespace

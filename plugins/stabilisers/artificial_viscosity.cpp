@@ -4,10 +4,13 @@
 // Solid particles in the sum make it a shear viscosity of order alpha c r_e / 8
 // at their surface. On a moving bed that drags a boundary layer sqrt(nu_AV t)
 // thick (4 cm in 1 s at alpha = 0.1, h = 0.2 m) and makes the waves several
-// times too large; at walls at rest it damps the noise next to them, where the
-// wave's own tangential velocity is small. Hence walls = "fixed" (default):
+// times too large. At walls at rest it damps the noise next to them, but a
+// long wave's velocity at the bed is its depth-mean velocity: there it is a
+// bed friction (the Lee soliton at Fr = 1.01 lost 3 % of its height in 1.2 s
+// against +0.5 % on fluid pairs). walls = "fixed" (this plug-in's default):
 // wall and dummy particles take part at rest, seabed-motion particles do not;
-// "slip": fluid pairs only; "noslip": every solid particle with its velocity.
+// "slip": fluid pairs only (the default pair of case.hpp); "noslip": every
+// solid particle with its velocity.
 #include "mpe/operators.hpp"
 #include "mpe/registry.hpp"
 #include "mpe/stabiliser.hpp"

@@ -81,9 +81,12 @@ struct Case {
   PluginSpec free_surface{"two_criterion", Params("free_surface")};
   // The default damps particle-scale noise, not the resolved waves: the
   // filtered viscosity, with a weak artificial viscosity for what is violent
-  // (README, "Still water, and the stabiliser chosen").
-  std::vector<PluginSpec> stabilisers{{"filtered_viscosity", Params("stabiliser.0")},
-                                      {"artificial_viscosity", Params("stabiliser.1").set("alpha", 0.02)}};
+  // (README, "Still water, and the stabiliser chosen"), on fluid pairs only:
+  // with the walls at rest in its sum it is a bed friction of about
+  // alpha c r_e / 8, which took the Lee soliton's height from 0.51 to 0.46 h.
+  std::vector<PluginSpec> stabilisers{
+      {"filtered_viscosity", Params("stabiliser.0")},
+      {"artificial_viscosity", Params("stabiliser.1").set("alpha", 0.02).set("walls", std::string("slip"))}};
   double dt = 0;                   // s; 0 chooses it from the Courant limits
   double courant = 0.3;            // c dt / l0 when dt is chosen
   double skin_over_l0 = 0.4;       // neighbour-list skin s / l0 (0: rebuild every step)
