@@ -56,6 +56,7 @@ MICHELE_T = [1.05, 4.2, 6.3]
 # 3.5 m and the run to T = 4.2, where the upstream wall is still too far to
 # matter at these resolutions.
 SMALL_COARSE = ["scene.tank.x0=0.0", "scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+SMALL_COARSE_T = [1.05, 4.2]
 # Study 2's target: |MPE - second order| of crests and troughs, in h, at the
 # paper's resolution (the paper's MPE reaches 0.002-0.006 h, its Table 2).
 MICHELE_TARGET = 0.003
@@ -87,7 +88,7 @@ def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=
     h, A = base.depth, body_amplitude(base)
     runs = []
     extra = [] if level == "full" else SMALL_COARSE
-    T = MICHELE_T if level == "full" else [1.05, 4.2]
+    T = MICHELE_T if level == "full" else SMALL_COARSE_T
     for n in SMALL_RESOLUTIONS[level]:
         case = _case(source, "gaussian_small", [f"scene.l0={h / n!r}"] + extra)
         m = _validate(case, out / f"small_h{n}", reuse, T=T, threads=threads, progress=progress,
@@ -256,7 +257,7 @@ def study_oscillating(source, out, level, threads=None, progress=None, reuse=Fal
 def study_sensitivity(source, out, level, threads=None, progress=None, reuse=False):
     n = 30 if level == "full" else 20
     extra = [] if level == "full" else SMALL_COARSE
-    T = MICHELE_T if level == "full" else [1.05, 4.2]
+    T = MICHELE_T if level == "full" else SMALL_COARSE_T
     variants = SENSITIVITY if level == "full" else SENSITIVITY[:2]
     results, rows = {}, []
     for i, (label, over) in enumerate(variants):
@@ -361,7 +362,7 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
     still_over = [] if full else ["time.end=0.5"]
     n = 30 if full else 20
     small_extra = [] if full else SMALL_COARSE
-    T = MICHELE_T if full else [1.05, 4.2]
+    T = MICHELE_T if full else SMALL_COARSE_T
     # the flume cut short, its gauges moved into it (soliton_crest reads the surface itself)
     lee_over = (["scene.tank.length=2.0", "body.0.x_center=0.4", "time.end=1.4", "gauge.0.x=1.5", "gauge.1.x=1.8"]
                 if full else ["scene.l0=0.004", "scene.tank.length=1.5", "body.0.x_center=0.4", "time.end=1.0",

@@ -104,10 +104,8 @@ def run_point(point, out, threads):
             start = time.perf_counter()
             s = run(case, d / "run", threads=threads, progress=False)
             total = time.perf_counter() - start
-            n = s["particles"]
-            particles = n["total"] if isinstance(n, dict) else n.total
-            steps, wall = s["steps"], s["wall_seconds"]
-            setup, dt = max(total - wall, 0.0), s.get("dt", "")
+            particles, steps, wall, dt = s["particles"], s["steps"], s["wall_seconds"], s["dt"]
+            setup = max(total - wall, 0.0)
         row.update(status="ok", particles=particles, steps=steps, dt=dt, particle_steps=particles * steps,
                    wall_seconds=wall, setup_seconds=setup,
                    us_core_per_particle_step=wall * threads * 1e6 / max(particles * steps, 1))
@@ -220,7 +218,7 @@ def speed_accuracy_points(source, level="full"):
     lee = [0.005, 0.004, 0.003, 0.0025] if level == "full" else [0.005, 0.004]
     lee_scene = ["scene.tank.length=4.0", "body.0.x_center=0.5", "time.end=4.0" if level == "full" else "time.end=1.5"]
     small_scene = [] if level == "full" else studies.SMALL_COARSE
-    small_T = studies.MICHELE_T if level == "full" else [1.05, 4.2]
+    small_T = studies.MICHELE_T if level == "full" else studies.SMALL_COARSE_T
     small_case = source / "cases" / "gaussian_small.toml"
     h = studies._case(source, "gaussian_small", []).depth
     points = []

@@ -91,3 +91,16 @@ def test_speed_accuracy_grid_and_chart(tmp_path):
     rows[0]["status"] = "error"
     path = sweep.plot_speed_accuracy(rows, tmp_path / "chart.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_case_without_a_body_is_run_to_its_end(tmp_path):
+    # No reference to validate against: the point is run (mpe.run) and its
+    # row has the cost only.
+    point = {"case": str(SOURCE / "cases" / "still_water.toml"),
+             "overrides": ["time.end=0.005", "scene.tank.length=0.1", "gauge.1.x=0.05", "gauge.2.x=0.08"]}
+    row = sweep.run_point(point, tmp_path, 1)
+    assert row["status"] == "ok", row["error"]
+    assert row["particles"] > 0 and row["steps"] > 0 and row["dt"] > 0
+    assert row["particle_steps"] == row["particles"] * row["steps"]
+    assert row["max_error_over_A"] == ""
+    assert (tmp_path / row["id"] / "run" / "run.json").exists()
