@@ -163,38 +163,44 @@ TEST_CASE("time step: Courant default, a user dt that breaks a limit is refused"
 
 TEST_CASE("neighbour lists hold every pair within r_e while a body moves (refreshes and rebuilds)", "[scene][neighbours]") {
   // The water a sliding bump pushes uses up its skin long before the rest:
-  // those particles' lists are refreshed alone (update_neighbours). At every
-  // step the lists at r^k must still hold every pair closer than r_e, each
-  // once, symmetrically.
-  Case c = tank(3.1, "staggered", 0.2);
-  add_bump(c, 0.06, 0.6);
-  Solver s(c);
-  // r^{k+1} differs from r* (where the lists were last checked) by the
-  // pressure correction dt^2 grad p / rho, far below 0.02 l0.
-  const double re = s.context().re - 0.02 * c.l0, re2 = re * re;
-  long checked = 0;
-  for (int step = 0; step < 120; ++step) {
-    s.step();
-    if (step % 20 != 19) continue;
-    const auto& r = s.particles().position;
-    const auto& nb = s.neighbours();
-    const long n = static_cast<long>(r.size());
-    long missing = 0, duplicates = 0, asymmetric = 0;
-    for (long i = 0; i < n; ++i) {
-      std::set<int> listed(nb.of(i).begin(), nb.of(i).end());
-      duplicates += static_cast<long>(nb.of(i).size() - listed.size());
-      for (long j = 0; j < n; ++j) {
-        if (j == i || (r[j] - r[i]).squaredNorm() >= re2) continue;
-        if (!listed.count(static_cast<int>(j))) ++missing;
-        const auto other = nb.of(j);
-        if (std::find(other.begin(), other.end(), static_cast<int>(i)) == other.end()) ++asymmetric;
+  // those particles are re-anchored and their pairs listed again alone, and
+  // the bumps' own pairs are listed in their frames (update_neighbours). At
+  // every step the lists at r^k must still hold every pair closer than r_e,
+  // each once, symmetrically. The second scene has two bumps closing on
+  // each other (gap 0.012 m, then 0.003 m: pairs between the two bodies).
+  for (int bumps : {1, 2}) {
+    Case c = tank(3.1, "staggered", bumps == 1 ? 0.2 : 0.25);
+    add_bump(c, 0.06, 0.6);
+    if (bumps == 2) add_bump(c, 0.121, 0.2);
+    Solver s(c);
+    // r^{k+1} differs from r* (where the lists were last checked) by the
+    // pressure correction dt^2 grad p / rho, far below 0.02 l0.
+    const double re = s.context().re - 0.02 * c.l0, re2 = re * re;
+    long checked = 0;
+    for (int step = 0; step < 120; ++step) {
+      s.step();
+      if (step % 20 != 19) continue;
+      const auto& r = s.particles().position;
+      const auto& nb = s.neighbours();
+      const long n = static_cast<long>(r.size());
+      long missing = 0, duplicates = 0, asymmetric = 0;
+      for (long i = 0; i < n; ++i) {
+        std::set<int> listed(nb.of(i).begin(), nb.of(i).end());
+        duplicates += static_cast<long>(nb.of(i).size() - listed.size());
+        for (long j = 0; j < n; ++j) {
+          if (j == i || (r[j] - r[i]).squaredNorm() >= re2) continue;
+          if (!listed.count(static_cast<int>(j))) ++missing;
+          const auto other = nb.of(j);
+          if (std::find(other.begin(), other.end(), static_cast<int>(i)) == other.end()) ++asymmetric;
+        }
       }
+      CHECK(missing == 0);
+      CHECK(duplicates == 0);
+      CHECK(asymmetric == 0);
+      ++checked;
     }
-    CHECK(missing == 0);
-    CHECK(duplicates == 0);
-    CHECK(asymmetric == 0);
-    ++checked;
+    CHECK(checked == 6);
+    CHECK(s.list_refreshes() > 0);                              // the refresh path was taken
+    CHECK(s.body_pair_listings() > s.neighbour_builds());        // and the bodies' frames were listed between builds
   }
-  CHECK(checked == 6);
-  CHECK(s.list_refreshes() > 0);  // the refresh path was taken
 }

@@ -52,6 +52,8 @@ class Solver {
   long neighbour_builds() const { return builds_; }
   // Refreshes of the movers' lists alone (see update_neighbours).
   long list_refreshes() const { return refreshes_; }
+  // Listings of the sliding bodies' pairs in their own frames (see update_neighbours).
+  long body_pair_listings() const { return body_listings_; }
   const NeighbourList& neighbours() const { return neighbours_; }
   const PhaseSeconds& phase_seconds() const { return phases_; }
   void reset_phase_seconds() { phases_ = PhaseSeconds{}; }
@@ -79,6 +81,11 @@ class Solver {
   void settle(double duration, double tau);
   void update_neighbours(std::span<const Vec2> positions);
   bool refresh_lists(std::span<const Vec2> positions);
+  void set_up_body_frames();
+  void size_scratch();
+  double body_displacement(std::span<const Vec2> positions, int b) const;
+  bool list_body_pairs(std::span<const Vec2> positions);
+  bool relist_rigid();
   std::span<const int> cut_to_support(std::span<const Vec2> r, long i);
   void move_bodies(double t_new);
   void predictor();
@@ -110,16 +117,36 @@ class Solver {
   NeighbourList neighbours_;  // r < r_e + skin, valid while the skin lasts
   NeighbourList near_;        // cut to r < r_e at the configuration being computed
   // Movers: particles that used up their skin since the full build (see update_neighbours).
-  std::vector<std::uint8_t> mover_, touches_;  // per particle: a mover; its list holds movers
-  std::vector<Vec2> mover_at_;                 // a mover's position at the last refresh
+  std::vector<std::uint8_t> mover_, moved_;   // per particle: a mover; to be re-anchored now
+  std::vector<Vec2> mover_at_;                 // a mover's anchor: its position at its last refresh
   std::vector<int> movers_;                    // their indices, ascending
-  std::vector<Vec2> mover_points_;             // their positions, indexed by mover_search_
-  std::vector<std::vector<int>> refresh_scratch_;  // per thread
+  std::vector<Vec2> mover_points_;             // their anchors, indexed by mover_search_
+  std::vector<int> moving_, affected_;         // a refresh's re-anchored particles; the others it edits
+  std::vector<std::uint8_t> affected_flag_;
+  std::vector<std::pair<int, int>> edits_;     // (particle, re-anchored one it now lists), sorted
+  std::vector<std::vector<int>> refresh_scratch_, kept_scratch_;  // per thread
+  // Sliding (rigid) bodies: their pairs are listed in each body's own frame
+  // (see update_neighbours).
+  struct BodyFrame {
+    std::vector<int> members;   // its particles, ascending
+    std::vector<Vec2> points;   // their positions at X = 0, indexed by search
+    std::unique_ptr<NeighbourSearch> search;
+    Vec2 lo, hi;                // their bounding box at X = 0
+  };
+  std::vector<BodyFrame> frames_;          // per body; empty for a deforming bed
+  std::vector<int> rigid_bodies_;          // the bodies that slide
+  std::vector<std::uint8_t> rigid_;        // per particle: on a sliding body
+  std::vector<int> rigid_particles_;       // their indices, ascending
+  NeighbourList rigid_pairs_;              // per rigid particle (in that order): its rigid neighbours
+  std::vector<double> listed_X_;           // per body: displacement when the body pairs were listed
+  std::vector<Vec2> listed_at_;            // per other particle: its position then
+  std::vector<std::uint8_t> listed_near_;  // ... within r_e + 2 skin of a sliding body's box then
+  std::vector<std::uint8_t> holds_rigid_;  // ... its list holds rigid particles
   mutable std::vector<std::pair<double, double>> compression_table_;  // (n / n0, s) of row_compression
   double radius_ = 0;  // list radius r_e + skin
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
   double settle_time_ = 0, surface_offset_ = 0;
-  long steps_ = 0, builds_ = 0, refreshes_ = 0;
+  long steps_ = 0, builds_ = 0, refreshes_ = 0, body_listings_ = 0;
   PhaseSeconds phases_;
   bool damping_ = false;  // settling phase
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any
