@@ -205,13 +205,15 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
 # Study 1 (the small Gaussian against linear theory, at the study's profile
 # times; l0 = h/20 to h/40) and the Lee Fr = 1.01 soliton's speed against
 # Laitone's on the 4 m flume of the peer comparison (README, Performance;
-# l0 = 5 to 2.5 mm), each at four resolutions, for the default and the
-# former default stabiliser.
+# l0 = 5 to 2.5 mm), each at four resolutions, for the default, the former
+# default stabiliser, and the default at a larger time step (Courant 0.5
+# against 0.3: the cost of a step is the same, the steps are 0.6 as many).
 def speed_accuracy_points(source, level="full"):
     from . import studies
 
     source = Path(source)
-    variants = [("default", studies.STABILISERS[0][1]), ("former default", studies.STABILISERS[6][1])]
+    variants = [("default", studies.STABILISERS[0][1]), ("former default", studies.STABILISERS[6][1]),
+                ("default, Courant 0.5", studies.STABILISERS[0][1] + ["time.courant=0.5"])]
     # h/60 and Lee at 2 mm (the paper's) would double the grid's cost (about
     # 30 min on 2 cores as it is); the studies run those.
     small = [20, 25, 30, 40] if level == "full" else [20, 25]
@@ -255,8 +257,9 @@ def plot_speed_accuracy(rows, path):
                     continue
                 x, y, l = zip(*pts)
                 default = variant == "default"
+                colour = "k" if default else "tab:blue" if "Courant" in variant else "tab:orange"
                 ax.loglog(x, y, "o-" if default else "s--", lw=2.2 if default else 1.0,
-                          color="k" if default else "tab:orange", label=variant + (" (current)" if default else ""))
+                          color=colour, label=variant + (" (current)" if default else ""))
                 for xi, yi, li in zip(x, y, l):
                     ax.annotate(f"h/{1 / li:.0f}", (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
             ax.set_xlabel(xlabel)

@@ -57,6 +57,9 @@ const std::vector<Variant> variants{
     // the default until the soliton's decay was traced to its bed friction
     {"as default, artificial viscosity with the walls at rest (walls = \"fixed\")",
      {"stabiliser=[{type=\"filtered_viscosity\"},{type=\"artificial_viscosity\",alpha=0.02,walls=\"fixed\"}]"}},
+    // the time step (default c dt / l0 = 0.3)
+    {"as default, Courant 0.5", {"time.courant=0.5"}},
+    {"as default, Courant 0.6", {"time.courant=0.6"}},
 };
 
 }  // namespace
