@@ -116,7 +116,7 @@ class Solver {
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
   NeighbourList neighbours_;  // r < r_e + skin, valid while the skin lasts
   NeighbourList near_;        // cut to r < r_e at the configuration being computed
-  // Movers: particles that used up their skin since the full build (see update_neighbours).
+  // Movers: particles that used up half their skin since the full build (see update_neighbours).
   std::vector<std::uint8_t> mover_, moved_;   // per particle: a mover; to be re-anchored now
   std::vector<Vec2> mover_at_;                 // a mover's anchor: its position at its last refresh
   std::vector<int> movers_;                    // their indices, ascending
