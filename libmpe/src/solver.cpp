@@ -183,18 +183,20 @@ void Solver::update_neighbours(std::span<const Vec2> positions) {
     int refresh = 0;
     double near2 = 0, far2 = 0;  // largest squared displacement since the body pairs' listing
     const std::uint8_t* const rigid = rigid_.data();
+    const bool sliding = !rigid_bodies_.empty();
 #pragma omp parallel for reduction(+ : refresh) reduction(max : near2, far2)
     for (long i = 0; i < n; ++i) {
       if (rigid[i]) continue;
       const bool moved = (positions[i] - (mover_[i] ? mover_at_[i] : built_at_[i])).squaredNorm() >= hs2;
       moved_[i] = moved;  // re-anchored by refresh_lists
       refresh += moved;
+      if (!sliding) continue;
       const double d2 = (positions[i] - listed_at_[i]).squaredNorm();
       if (listed_near_[i]) near2 = std::max(near2, d2);
       else far2 = std::max(far2, d2);
     }
     bool relist = false;
-    if (!rigid_bodies_.empty()) {
+    if (sliding) {
       double dX = 0;
       for (int b : rigid_bodies_) dX = std::max(dX, std::abs(body_displacement(positions, b) - listed_X_[b]));
       relist = std::sqrt(near2) + dX >= skin || std::sqrt(far2) + dX >= 2 * skin ||
@@ -308,14 +310,13 @@ bool Solver::refresh_lists(std::span<const Vec2> positions) {
     int m = 0;
     for (int q = 0; q < neighbours_.count[a]; ++q)
       if (!moved_[dst[q]]) dst[m++] = dst[q];
-    const int kept = m;
     auto e = std::lower_bound(edits_.begin(), edits_.end(), std::pair<int, int>(a, -1));
     for (; e != edits_.end() && e->first == a; ++e) {
       if (m == cap) break;
-      dst[m++] = e->second;  // ascending, as edits_ is sorted
+      dst[m++] = e->second;
     }
     if (e != edits_.end() && e->first == a) ++overflow;
-    std::inplace_merge(dst, dst + kept, dst + m);
+    std::sort(dst, dst + m);  // a short list: std::inplace_merge would allocate a buffer for it
     neighbours_.count[a] = m;
   }
   for (int i : moving_) moved_[i] = 0;
@@ -424,8 +425,7 @@ bool Solver::list_body_pairs(std::span<const Vec2> positions) {
         ++overflow;
         continue;
       }
-      std::sort(dst + kept, dst + m);
-      std::inplace_merge(dst, dst + kept, dst + m);
+      std::sort(dst, dst + m);
       neighbours_.count[i] = m;
       holds_rigid_[i] = m > kept;
     }
@@ -447,8 +447,8 @@ bool Solver::list_body_pairs(std::span<const Vec2> positions) {
   return true;
 }
 
-// Each rigid particle's list: its rigid neighbours, then (merged in index
-// order) every other particle whose list holds it. False when over capacity.
+// Each rigid particle's list: its rigid neighbours and every other particle
+// whose list holds it, sorted. False when over capacity.
 bool Solver::relist_rigid() {
   if (rigid_particles_.empty()) return true;
   const int cap = neighbours_.capacity;
@@ -460,7 +460,7 @@ bool Solver::relist_rigid() {
     neighbours_.count[i] = rigid_pairs_.count[k];
   }
   bool overflow = false;
-  for (long a = 0; a < n; ++a) {  // ascending: each list's new part stays sorted
+  for (long a = 0; a < n; ++a) {
     if (!holds_rigid_[a]) continue;
     for (int j : neighbours_.of(a)) {
       if (!rigid_[j]) continue;
@@ -475,7 +475,7 @@ bool Solver::relist_rigid() {
   if (overflow) return false;
   for (std::size_t k = 0; k < rigid_particles_.size(); ++k) {
     int* dst = neighbours_.index.data() + static_cast<std::size_t>(rigid_particles_[k]) * cap;
-    std::inplace_merge(dst, dst + rigid_pairs_.count[k], dst + neighbours_.count[rigid_particles_[k]]);
+    std::sort(dst, dst + neighbours_.count[rigid_particles_[k]]);
   }
   return true;
 }
