@@ -110,7 +110,7 @@ py::array view(const std::vector<Vec2>& v, py::handle owner) {
 // does it, so a scripted run records the series gauges.csv would hold.
 struct Simulation {
   explicit Simulation(const Case& c)
-      : solver(c), gauges(make_gauges(c)), cadence{c.gauge_interval} {
+      : solver(c), gauges(make_gauges(c, solver.gauge_offset())), cadence{c.gauge_interval} {
     sample();
   }
   void step() {
@@ -294,6 +294,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("number_density", [](py::object self) {
         return view(self.cast<const Simulation&>().solver.particles().number_density, self);
       })
+      .def_property_readonly("volumes", [](py::object self) {
+        return view(self.cast<const Simulation&>().solver.particles().volume, self);
+      }, "(N,) float64 view, m^2 per unit width at zero pressure (l0^2 on the lattice; a column "
+         "fitted to its depth has slightly larger or smaller ones)")
       .def_property_readonly("kind", [](py::object self) {
         const auto& k = self.cast<const Simulation&>().solver.particles().kind;
         static_assert(sizeof(Kind) == 1);
@@ -316,12 +320,16 @@ PYBIND11_MODULE(_core, m) {
              // The gauge reading (method.md §9) at each x: surface height y (m), NaN if none.
              std::vector<double> y(xs.size());
              for (std::size_t i = 0; i < xs.size(); ++i) {
-               const auto v = WaveGauge("", xs[i], s.solver.context().l0).level(s.solver.particles());
+               const auto v = WaveGauge("", xs[i], s.solver.context().l0, s.solver.gauge_offset())
+                                  .level(s.solver.particles());
                y[i] = v ? *v : std::numeric_limits<double>::quiet_NaN();
              }
              return py::array_t<double>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(y.size())},
                                         y.data());
            }, "x"_a, "Surface height y (m) at each x by the gauge rule; NaN where it cannot read.")
+      .def_property_readonly("gauge_offset", [](const Simulation& s) { return s.solver.gauge_offset(); },
+                             "What the gauge rule reads above the relaxed surface at rest (m); the case's "
+                             "gauges subtract it")
       .def_property_readonly("gauge_names", [](const Simulation& s) {
         std::vector<std::string> names;
         for (const WaveGauge& g : s.gauges) names.push_back(g.name());
@@ -337,7 +345,9 @@ PYBIND11_MODULE(_core, m) {
       });
 
   py::class_<WaveGauge>(m, "WaveGauge", "Surface elevation at x (method.md §9); None: no valid reading.")
-      .def(py::init<std::string, double, double>(), "name"_a, "x"_a, "l0"_a)
+      .def(py::init<std::string, double, double, double>(), "name"_a, "x"_a, "l0"_a, "offset"_a = 0.0,
+           "offset: what the rule reads above water at rest (m), Simulation.gauge_offset for a case's "
+           "gauges")
       .def("level", [](const WaveGauge& g, const Simulation& s) { return g.level(s.solver.particles()); })
       .def("elevation", [](const WaveGauge& g, const Simulation& s) {
              return g.elevation(s.solver.particles());

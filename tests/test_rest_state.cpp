@@ -78,7 +78,7 @@ Rest hold(const std::string& scene, double depth, bool long_relaxation = false) 
   }
   for (double f : {0.1, 0.3, 0.45, 0.5, 0.55, 0.7, 0.9}) c.gauges.push_back({"g", f * length});
   Solver s(c);
-  const auto gauges = make_gauges(c);
+  const auto gauges = make_gauges(c, s.gauge_offset());
   // The pressure the bed carries, that of the depth over it (the layer stands
   // for the bed's surface, as the extrapolated wall pressure of method.md §8 reads it).
   auto p_hydro = [&](double f) { return hydrostatic_pressure(c, s.context().sound_speed, depth - f); };
@@ -127,12 +127,12 @@ TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
     const Rest r = hold("flat", depth);
     CHECK(r.eta <= 0.05);
     CHECK(r.vrms <= 0.002);
-    // Target 0.01; measured 0.0091-0.0142, the particle where the surface
+    // Target 0.01; measured 0.0086-0.0132, the particle where the surface
     // meets a side wall (0.0085-0.0116 while the artificial viscosity had the
     // walls at rest in its sum, which damped that particle and dragged the
     // waves along the bed; 0.0065-0.0088 before the gradient weighted volumes).
     CHECK(r.vmax <= 0.018);
-    CHECK(r.bed <= 0.015);  // target 1 %; measured 0.43-0.68 %, low: the bottom rows sit on an uncompressed bed
+    CHECK(r.bed <= 0.015);  // target 1 %; measured 0.45-0.75 %, low: the bottom rows sit on an uncompressed bed
   }
 }
 
@@ -142,9 +142,9 @@ TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
 TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) {
     const Rest r = hold("ellipse", depth);
-    CHECK(r.eta <= 0.095);   // measured 0.064 / 0.058 l0 (0.071 / 0.086 with the paper's minimum pressure)
+    CHECK(r.eta <= 0.095);   // measured 0.068 / 0.068 l0 (0.064 / 0.058 by the former gauge rule)
     CHECK(r.vrms <= 0.004);  // 0.0027 / 0.0021
-    CHECK(r.vmax <= 0.028);  // 0.0190 / 0.0109
+    CHECK(r.vmax <= 0.028);  // 0.0197 / 0.0109
     CHECK(r.bed <= 0.015);
   }
 }
@@ -152,9 +152,9 @@ TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics]
 TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) {
     const Rest r = hold("gauss", depth);
-    CHECK(r.eta <= 0.085);   // measured 0.056 / 0.057 l0 (0.048 / 0.079 with the paper's minimum pressure)
+    CHECK(r.eta <= 0.085);   // measured 0.039 / 0.061 l0 (0.056 / 0.057 by the former gauge rule)
     CHECK(r.vrms <= 0.0035);  // 0.0022 / 0.0014
-    CHECK(r.vmax <= 0.024);   // 0.0159 / 0.0101
+    CHECK(r.vmax <= 0.024);   // 0.0166 / 0.0095
     CHECK(r.bed <= 0.015);
   }
 }

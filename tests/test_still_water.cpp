@@ -20,7 +20,7 @@ TEST_CASE("still water stays still for 2 s (default stabiliser)", "[physics][sti
   for (double x : {0.05, 0.25, 0.45}) c.gauges.push_back({"g", x});
   Solver s(c);
   REQUIRE(s.counts().fluid == 5000);
-  const auto gauges = make_gauges(c);
+  const auto gauges = make_gauges(c, s.gauge_offset());
   const double sgh = std::sqrt(c.g * c.depth), l0 = c.l0;
   double vrms = 0, vmax = 0, eta = 0;
   auto sample = [&] {

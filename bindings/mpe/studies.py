@@ -323,7 +323,7 @@ def still_water(case, *, every=0.05, threads=None):
         while True:
             water = sim.kind == 0 if water is None else water
             v = np.linalg.norm(sim.velocities[water], axis=1)
-            eta = np.asarray(sim.surface_levels(xs)) + 0.5 * case.l0 - case.depth
+            eta = np.asarray(sim.surface_levels(xs)) - case.depth
             worst["vrms"] = max(worst["vrms"], float(np.sqrt(np.mean(v * v))) / sgh)
             worst["vmax"] = max(worst["vmax"], float(v.max()) / sgh)
             worst["eta"] = max(worst["eta"], float(np.max(np.abs(eta))) / case.l0)
@@ -348,7 +348,7 @@ def soliton_crest(case, times, *, threads=None):
             sim.advance(t - sim.time)
             front = b["x_center"] + motion.displacement(sim.time)
             xs = np.arange(front, front + 0.5, case.l0)
-            eta = (np.asarray(sim.surface_levels(xs)) + 0.5 * case.l0 - case.depth) / case.depth
+            eta = (np.asarray(sim.surface_levels(xs)) - case.depth) / case.depth
             k = int(np.nanargmax(eta))
             out.append({"t": sim.time, "crest": float(eta[k]), "ahead": float(xs[k] - front)})
     except _core.RunError as e:

@@ -186,9 +186,7 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     start = _time.perf_counter()
     sim = _core.Simulation(case)
     setup = _time.perf_counter() - start  # scene, fill and relaxation
-    # eta from the still-water level h, as the gauges read it: a surface
-    # particle stands for the water up to l0/2 above its centre.
-    level0 = case.depth - 0.5 * case.l0
+    level0 = case.depth  # eta from the still-water level h, as the gauges read it
     bar = ProgressBar() if (progress or (progress is None and ProgressBar.wanted())) else None
     out = Measured(x=x)
     targets = sorted(float(t) for t in times if 0 <= t <= case.t_end)

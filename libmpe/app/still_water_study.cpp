@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     try {
       const mpe::Case c = mpe::load_case(file, var.overrides);
       mpe::Solver s(c);
-      const auto gauges = mpe::make_gauges(c);
+      const auto gauges = mpe::make_gauges(c, s.gauge_offset());
       const double sgh = std::sqrt(c.g * c.depth), l0 = c.l0;
       const double x0 = c.fluid[0].x0 + 0.2 * (c.fluid[0].x1 - c.fluid[0].x0);
       const double x1 = c.fluid[0].x1 - 0.2 * (c.fluid[0].x1 - c.fluid[0].x0);

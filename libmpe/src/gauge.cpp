@@ -5,10 +5,22 @@
 
 namespace mpe {
 
+namespace {
+
+// Wendland's C2 kernel in 2D, normalised (its integral is 1), support 2 hk.
+double wendland(double r2, double hk) {
+  const double q = std::sqrt(r2) / hk;
+  if (q >= 2) return 0;
+  const double a = 1 - 0.5 * q;
+  return 7 / (4 * M_PI * hk * hk) * a * a * a * a * (1 + 2 * q);
+}
+
+}  // namespace
+
 std::optional<double> WaveGauge::level(const Particles& p) const {
   // method.md §9: the highest free-surface fluid particle on each side of x_g
-  // within 2 l0, joined by a straight line. One pass, no allocation, so it can
-  // be sampled every step.
+  // within 2 l0, joined by a straight line, says where the surface is and
+  // whether there is one.
   const double window = 2.0 * l0_;
   constexpr double none = -std::numeric_limits<double>::infinity();
   double left_y = none, left_x = 0, right_y = none, right_x = 0;
@@ -27,16 +39,49 @@ std::optional<double> WaveGauge::level(const Particles& p) const {
   // A one-sided reading would be an extrapolation across a possibly broken
   // surface: report nothing rather than invent a value.
   if (left_y == none || right_y == none) return std::nullopt;
-  const double span = right_x - left_x;  // > 0: left_x <= x_g < right_x
-  const double s = (x_ - left_x) / span;
-  return left_y + s * (right_y - left_y);
+  const double top = left_y + (x_ - left_x) / (right_x - left_x) * (right_y - left_y);
+
+  // Where the water's volume, smoothed over a few spacings, falls to half:
+  // sum_j V_j W(x_g, y) = 1/2. A surface particle stands for the water up to
+  // half its height above its centre, l0/2 at rest, more where a crest
+  // squeezes the surface row and stretches its rows apart (at a solitary
+  // wave of 0.5 h the rows are 0.6 l0 apart along and 1.8 l0 across: the
+  // crest stands 0.9 l0 above its top particles). The fill's rows are only
+  // the particles, so the volume, not the top centre, is what is conserved.
+  const double hk = 1.3 * l0_, reach = 2 * hk;
+  near_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.kind[i] != Kind::fluid || p.volume[i] <= 0) continue;
+    const Vec2& r = p.position[i];
+    if (std::abs(r.x() - x_) < reach && r.y() > top - l0_ - reach) near_.push_back({r, p.volume[i]});
+  }
+  auto fill = [&](double y) {
+    double sum = 0;
+    for (const auto& [r, v] : near_) sum += v * wendland((r - Vec2(x_, y)).squaredNorm(), hk);
+    return sum;
+  };
+  // Down from above the water, the first height at which the fill reaches 1/2.
+  const double step = 0.25 * l0_;
+  double hi = top + 3 * l0_;
+  while (fill(hi) >= 0.5 && hi < top + 12 * l0_) hi += l0_;  // a steep face beside the gauge
+  double lo = hi - step;
+  while (fill(lo) < 0.5) {
+    hi = lo, lo -= step;
+    // Water thinner than the kernel (a jet, a film): the rest state's half spacing.
+    if (lo < top - l0_) return top + 0.5 * l0_;
+  }
+  for (int it = 0; it < 30; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (fill(mid) >= 0.5 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi) - offset_;
 }
 
-std::vector<WaveGauge> make_gauges(const Case& c) {
+std::vector<WaveGauge> make_gauges(const Case& c, double offset) {
   std::vector<WaveGauge> gauges;
   for (const GaugeSpec& g : c.gauges) {
-    gauges.emplace_back(g.name, g.x, c.l0);
-    gauges.back().set_reference(c.depth - 0.5 * c.l0);
+    gauges.emplace_back(g.name, g.x, c.l0, offset);
+    gauges.back().set_reference(c.depth);
   }
   return gauges;
 }

@@ -291,7 +291,7 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
   Solver solver(c);
   const Particles& p = solver.particles();
 
-  const std::vector<WaveGauge> gauges = make_gauges(c);
+  const std::vector<WaveGauge> gauges = make_gauges(c, solver.gauge_offset());
   std::vector<std::string> names;
   for (const WaveGauge& g : gauges) names.push_back(g.name());
 

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 
 #include "mpe/bed_shape.hpp"
+#include "mpe/gauge.hpp"
 #include "mpe/operators.hpp"
 #include "mpe/seabed_motion.hpp"
 #include "mpe/solver.hpp"
@@ -357,8 +359,11 @@ void Solver::settle(double duration, double tau) {
 // column (it depends on the kernel, the lattice and the surface test, not on
 // g, h or c), so it is measured once on a small tank with the case's
 // numerics, and the fill adds it to every column's top: the relaxed surface
-// then lies at the fluid regions' top, y = h. Cached per process.
-double Solver::surface_offset(const Solver& s) {
+// then lies at the fluid regions' top, y = h. The same tank gives the
+// gauges' offset: what their rule reads above that surface at rest (the
+// relaxed top rows stand closer than the fill's: about 0.04 l0). Both
+// cached per process.
+std::pair<double, double> Solver::surface_calibration(const Solver& s) {
   const Case& c = s.case_;
   const double l0 = c.l0, depth = std::min(c.depth, 16 * l0), width = 48 * l0;
   Case cal = c;
@@ -384,30 +389,37 @@ double Solver::surface_offset(const Solver& s) {
                    c.skin_over_l0, c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
     key += "|" + to_string(Params::Value(v));
   static std::mutex mutex;
-  static std::map<std::string, double> cache;  // offset / l0
+  static std::map<std::string, std::pair<double, double>> cache;  // offsets / l0
   {
     std::lock_guard<std::mutex> lock(mutex);
-    if (auto it = cache.find(key); it != cache.end()) return it->second * l0;
+    if (auto it = cache.find(key); it != cache.end()) return {it->second.first * l0, it->second.second * l0};
   }
   Solver probe(cal, true);
-  auto top_row = [&] {  // mean height of the top row over the middle third
+  auto surface = [&] {  // over the middle third, as a gauge reads it at rest: the top row + V / 2 l0
     double sum = 0;
     int count = 0;
     const auto& p = probe.particles_;
     for (std::size_t i = 0; i < p.size(); ++i)
       if (p.kind[i] == Kind::fluid && p.position[i].y() > depth - l0 &&
           std::abs(p.position[i].x() - 0.5 * width) < width / 6)
-        sum += p.position[i].y(), ++count;
+        sum += p.position[i].y() + 0.5 * p.volume[i] / l0, ++count;
     return sum / count;
   };
   // The sink is the top rows' own acoustic relaxation, whatever damping the
   // case chose for its scene: critically damped, it is over in 10 h / c.
   const double c_probe = probe.context_.sound_speed;
   probe.settle(10 * depth / c_probe, 0.3 * depth / c_probe);
-  const double offset = depth - 0.5 * l0 - top_row();  // the relaxed top row's centre against h - l0 / 2
+  const double rule = surface(), offset = depth - rule;
+  double read = 0;
+  const int gauges = 16;
+  for (int k = 0; k < gauges; ++k) {
+    const auto y = WaveGauge("", 0.5 * width + (k - 0.5 * (gauges - 1)) / gauges * (width / 3), l0).level(probe.particles_);
+    if (!y) throw std::logic_error("surface calibration: a gauge of the relaxed tank gave no reading");
+    read += *y / gauges;
+  }
   std::lock_guard<std::mutex> lock(mutex);
-  cache[key] = offset / l0;
-  return offset;
+  cache[key] = {offset / l0, (read - rule) / l0};
+  return {offset, read - rule};
 }
 
 }  // namespace mpe

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <tuple>
 
 #include "mpe/bed_shape.hpp"
 #include "mpe/operators.hpp"
@@ -99,7 +100,8 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   kernel_->tabulate();
   radius_ = context_.re + c.skin_over_l0 * c.l0;
   settle_time_ = c.settle_time >= 0 ? c.settle_time : 10 * c.depth / context_.sound_speed;
-  if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating) surface_offset_ = surface_offset(*this);
+  if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating)
+    std::tie(surface_offset_, gauge_offset_) = surface_calibration(*this);
 
   build_scene();
 

@@ -1,9 +1,17 @@
 #pragma once
-// Wave gauges (method.md §9): elevation at x_g from the highest surface fluid
-// particle on each side within 2 l0, interpolated linearly. A gauge that
-// cannot read says so (no value), never invents one.
+// Wave gauges (method.md §9): the surface height at x_g, where the water's
+// volume, smoothed by a kernel of a few spacings, falls to half (as a gauge
+// of DualSPHysics reads its mass), found above the highest surface fluid
+// particle on each side within 2 l0. A gauge that cannot read says so (no
+// value), never invents one.
+//
+// The top particles' centres alone, plus the rest state's half spacing l0/2,
+// read the crest of a solitary wave of 0.5 h 3 % low at l0 = h/20 (its rows
+// are stretched to 1.8 l0 apart), and every elevation by about a fraction
+// l0 / 2D of itself.
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mpe/case.hpp"
@@ -13,10 +21,13 @@ namespace mpe {
 
 class WaveGauge {
  public:
-  WaveGauge(std::string name, double x, double l0) : name_(std::move(name)), x_(x), l0_(l0) {}
-  // Surface height y (m) at x_g, or nothing.
+  // offset: what this rule reads above the surface of water at rest (m), for
+  // the case's numerics (Solver::gauge_offset()); it is subtracted.
+  WaveGauge(std::string name, double x, double l0, double offset = 0)
+      : name_(std::move(name)), x_(x), l0_(l0), offset_(offset) {}
+  // Height y (m) of the water's surface at x_g, or nothing.
   std::optional<double> level(const Particles& p) const;
-  // Sets the height y (of particle centres) at which eta = 0.
+  // Sets the surface height y at which eta = 0.
   void set_reference(double y) { reference_ = y; }
   double reference() const { return reference_; }
   // eta = level - reference (m), or nothing.
@@ -30,15 +41,13 @@ class WaveGauge {
 
  private:
   std::string name_;
-  double x_, l0_, reference_ = 0;
+  double x_, l0_, offset_, reference_ = 0;
+  mutable std::vector<std::pair<Vec2, double>> near_;  // scratch: (position, volume) near x_g
 };
 
-// The case's gauges, reporting eta from the still-water level h: a surface
-// particle stands for the water up to half a spacing above its centre (as
-// the bed's top row lies half a spacing below y = 0), so eta = y + l0/2 - h
-// with y the interpolated height of the surface particles' centres. The
-// start is filled and relaxed so that y = h - l0/2 at rest.
-std::vector<WaveGauge> make_gauges(const Case& c);
+// The case's gauges, reporting eta from the still-water level h; offset as
+// for WaveGauge.
+std::vector<WaveGauge> make_gauges(const Case& c, double offset = 0);
 
 // Event times on a grid k * interval (s): due once time has reached the next
 // multiple; several multiples crossed in one step give one event. An

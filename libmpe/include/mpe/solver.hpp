@@ -67,10 +67,13 @@ class Solver {
   // What the fill added to each column's top so that the relaxed surface is
   // at the fluid regions' top (m); 0 for the lattice start.
   double surface_offset() const { return surface_offset_; }
+  // What the gauges' rule (gauge.hpp) reads above the relaxed surface at rest
+  // (m), measured on the same tank; 0 for the lattice start.
+  double gauge_offset() const { return gauge_offset_; }
 
  private:
   Solver(const Case& c, bool calibrating);
-  static double surface_offset(const Solver& s);
+  static std::pair<double, double> surface_calibration(const Solver& s);  // {surface_offset, gauge_offset}
   void build_scene();
   struct Cell {
     double y, volume, pressure;  // centre (m), m^2, Pa
@@ -145,7 +148,7 @@ class Solver {
   mutable std::vector<std::pair<double, double>> compression_table_;  // (n / n0, s) of row_compression
   double radius_ = 0;  // list radius r_e + skin
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
-  double settle_time_ = 0, surface_offset_ = 0;
+  double settle_time_ = 0, surface_offset_ = 0, gauge_offset_ = 0;
   long steps_ = 0, builds_ = 0, refreshes_ = 0, body_listings_ = 0;
   PhaseSeconds phases_;
   bool damping_ = false;  // settling phase
