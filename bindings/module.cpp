@@ -318,12 +318,8 @@ PYBIND11_MODULE(_core, m) {
       })
       .def("surface_levels", [](const Simulation& s, const std::vector<double>& xs) {
              // The gauge reading (method.md §9) at each x: surface height y (m), NaN if none.
-             std::vector<double> y(xs.size());
-             for (std::size_t i = 0; i < xs.size(); ++i) {
-               const auto v = WaveGauge("", xs[i], s.solver.context().l0, s.solver.gauge_offset())
-                                  .level(s.solver.particles());
-               y[i] = v ? *v : std::numeric_limits<double>::quiet_NaN();
-             }
+             const std::vector<double> y =
+                 WaveGauge::levels(s.solver.particles(), xs, s.solver.context().l0, s.solver.gauge_offset());
              return py::array_t<double>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(y.size())},
                                         y.data());
            }, "x"_a, "Surface height y (m) at each x by the gauge rule; NaN where it cannot read.")

@@ -179,3 +179,30 @@ TEST_CASE("a crest's stretched rows read the water's height, not their top centr
     }
   }
 }
+
+TEST_CASE("a profile of readings is the gauges' readings", "[gauge]") {
+  // One sort of the fluid by x for many points: the same rule, the same
+  // readings (to the order of the kernel sums), NaN where a gauge has none.
+  mpe::Particles p = sloping_surface(20);
+  const mpe::Particles crest = squeezed(0.6 * l0, 0.06);
+  for (std::size_t i = 0; i < crest.size(); ++i) {
+    p.add(crest.position[i], mpe::Kind::fluid, -1, l0 * l0);
+    p.free_surface.back() = crest.free_surface[i];
+  }
+  p.add({0.5, 0.2}, mpe::Kind::wall);
+  std::vector<double> xs;
+  for (double x = x0 - 3 * l0; x < x0 + 25 * l0; x += 0.37 * l0) xs.push_back(x);
+  for (double x = 0.98; x < 1.02; x += 0.29 * l0) xs.push_back(x);
+  const std::vector<double> y = mpe::WaveGauge::levels(p, xs, l0, 0.04 * l0);
+  REQUIRE(y.size() == xs.size());
+  int read = 0;
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const auto one = mpe::WaveGauge("g", xs[k], l0, 0.04 * l0).level(p);
+    CHECK(one.has_value() == !std::isnan(y[k]));
+    if (!one) continue;
+    CHECK(std::abs(*one - y[k]) < 1e-12);
+    ++read;
+  }
+  CHECK(read > 100);
+  CHECK(std::isnan(y.front()));  // left of the first particle
+}

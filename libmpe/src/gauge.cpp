@@ -1,5 +1,6 @@
 #include "mpe/gauge.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -18,24 +19,49 @@ double wendland(double r2, double hk) {
 }  // namespace
 
 std::optional<double> WaveGauge::level(const Particles& p) const {
+  return level_of(p, [n = p.size()](auto&& f) {
+    for (std::size_t i = 0; i < n; ++i) f(i);
+  });
+}
+
+std::vector<double> WaveGauge::levels(const Particles& p, std::span<const double> xs, double l0, double offset) {
+  // One sort of the fluid by x; each reading then visits its slice only.
+  std::vector<std::pair<double, std::size_t>> by_x;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.kind[i] == Kind::fluid) by_x.push_back({p.position[i].x(), i});
+  std::sort(by_x.begin(), by_x.end());
+  std::vector<double> y(xs.size(), std::numeric_limits<double>::quiet_NaN());
+  const double reach = 2.6 * l0;  // the kernel's support, beyond the 2 l0 window
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const auto lo = std::lower_bound(by_x.begin(), by_x.end(), std::pair{xs[k] - reach, std::size_t{0}});
+    const auto hi = std::upper_bound(lo, by_x.end(), std::pair{xs[k] + reach, p.size()});
+    const auto v = WaveGauge("", xs[k], l0, offset).level_of(p, [lo, hi](auto&& f) {
+      for (auto it = lo; it != hi; ++it) f(it->second);
+    });
+    if (v) y[k] = *v;
+  }
+  return y;
+}
+
+template <class Visit>
+std::optional<double> WaveGauge::level_of(const Particles& p, Visit each) const {
   // method.md §9: the highest free-surface fluid particle on each side of x_g
   // within 2 l0, joined by a straight line, says where the surface is and
   // whether there is one.
   const double window = 2.0 * l0_;
   constexpr double none = -std::numeric_limits<double>::infinity();
   double left_y = none, left_x = 0, right_y = none, right_x = 0;
-  const std::size_t n = p.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p.kind[i] != Kind::fluid || p.free_surface[i] != 1) continue;
+  each([&](std::size_t i) {
+    if (p.kind[i] != Kind::fluid || p.free_surface[i] != 1) return;
     const Vec2& r = p.position[i];
     const double dx = r.x() - x_;
-    if (!(std::abs(dx) <= window)) continue;  // also drops NaN positions
+    if (!(std::abs(dx) <= window)) return;  // also drops NaN positions
     if (dx <= 0) {
       if (r.y() > left_y) left_y = r.y(), left_x = r.x();
     } else if (r.y() > right_y) {
       right_y = r.y(), right_x = r.x();
     }
-  }
+  });
   // A one-sided reading would be an extrapolation across a possibly broken
   // surface: report nothing rather than invent a value.
   if (left_y == none || right_y == none) return std::nullopt;
@@ -48,13 +74,13 @@ std::optional<double> WaveGauge::level(const Particles& p) const {
   // wave of 0.5 h the rows are 0.6 l0 apart along and 1.8 l0 across: the
   // crest stands 0.9 l0 above its top particles). The fill's rows are only
   // the particles, so the volume, not the top centre, is what is conserved.
-  const double hk = 1.3 * l0_, reach = 2 * hk;
+  const double hk = 1.3 * l0_, reach = 2 * hk;  // levels() relies on reach = 2.6 l0
   near_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p.kind[i] != Kind::fluid || p.volume[i] <= 0) continue;
+  each([&](std::size_t i) {
+    if (p.kind[i] != Kind::fluid || p.volume[i] <= 0) return;
     const Vec2& r = p.position[i];
     if (std::abs(r.x() - x_) < reach && r.y() > top - l0_ - reach) near_.push_back({r, p.volume[i]});
-  }
+  });
   auto fill = [&](double y) {
     double sum = 0;
     for (const auto& [r, v] : near_) sum += v * wendland((r - Vec2(x_, y)).squaredNorm(), hk);

@@ -10,6 +10,7 @@
 // are stretched to 1.8 l0 apart), and every elevation by about a fraction
 // l0 / 2D of itself.
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,9 @@ class WaveGauge {
       : name_(std::move(name)), x_(x), l0_(l0), offset_(offset) {}
   // Height y (m) of the water's surface at x_g, or nothing.
   std::optional<double> level(const Particles& p) const;
+  // The same rule at each x (NaN: no reading), from one sort of the fluid
+  // by x: a profile of thousands of points at the cost of a few gauges.
+  static std::vector<double> levels(const Particles& p, std::span<const double> xs, double l0, double offset);
   // Sets the surface height y at which eta = 0.
   void set_reference(double y) { reference_ = y; }
   double reference() const { return reference_; }
@@ -41,6 +45,8 @@ class WaveGauge {
 
  private:
   std::string name_;
+  template <class Visit>  // Visit(f) calls f(i) for (at least) every particle within 2.6 l0 of x_g in x
+  std::optional<double> level_of(const Particles& p, Visit each) const;
   double x_, l0_, offset_, reference_ = 0;
   mutable std::vector<std::pair<Vec2, double>> near_;  // scratch: (position, volume) near x_g
 };
