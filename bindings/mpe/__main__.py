@@ -57,7 +57,8 @@ def _validate(args) -> int:
         c = m["leading_crest"]
         print(f"leading crest a/h = {c['a_over_h']:.4f}, speed {c['speed']:.4f} m/s, "
               f"KdV {c['kdv_speed']:.4f} m/s ({100 * c['speed_error']:+.2f} %), "
-              f"Laitone {c['laitone_speed']:.4f} m/s ({100 * c['speed_error_laitone']:+.2f} %)")
+              f"Laitone {c['laitone_speed']:.4f} m/s ({100 * c['speed_error_laitone']:+.2f} %), "
+              f"third order {c['third_order_speed']:.4f} m/s ({100 * c['speed_error_third_order']:+.2f} %)")
     if "oscillation" in m:
         o = m["oscillation"]
         print(f"wavelength {o['wavelength_mpe']:.4f} m, dispersion relation "

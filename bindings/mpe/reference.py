@@ -25,7 +25,7 @@ Contents
     oscillating with the conventions of the C++ plug-ins;
   * shallow_water_amplitudes: long-wave limit of the translating-bed response;
   * dispersion_wavenumber, wavelength: linear dispersion relation;
-  * solitary_wave_speed (KdV, Laitone's second order), solitary_wave_profile (KdV);
+  * solitary_wave_speed (KdV, Laitone's second order, Grimshaw's third), solitary_wave_profile (KdV);
   * crest_trough: extrema of a profile in a window (validation tables).
 
 Quadrature notes. The k integrand, extended to k < 0 by Hermitian symmetry, is
@@ -664,13 +664,14 @@ def solitary_wave_speed(a, h, g=G, order=1):
     ``sqrt(g h) (1 + e / 2)``; order 2 is Laitone's (1960) second
     approximation ``sqrt(g h) (1 + e / 2 - 3 e^2 / 20)`` (c^2 / gh = 1 + e -
     e^2 / 20 to that order), which KdV overestimates by about 0.15 e^2 of
-    sqrt(g h): 2 % at a/h = 0.4."""
+    sqrt(g h): 2 % at a/h = 0.4; order 3 is Grimshaw's (1971) third
+    approximation, which adds ``3 e^3 / 56`` (c^2 / gh = 1 + e - e^2 / 20 -
+    3 e^3 / 70), 0.6 % above Laitone's at a/h = 0.5."""
     e = a / h
-    if order == 1:
-        return math.sqrt(g * h) * (1 + e / 2)
-    if order == 2:
-        return math.sqrt(g * h) * (1 + e / 2 - 3 * e * e / 20)
-    raise ValueError(f"order = {order}: 1 (KdV) or 2 (Laitone)")
+    terms = {1: 1 + e / 2, 2: 1 + e / 2 - 3 * e * e / 20, 3: 1 + e / 2 - 3 * e * e / 20 + 3 * e ** 3 / 56}
+    if order not in terms:
+        raise ValueError(f"order = {order}: 1 (KdV), 2 (Laitone) or 3 (Grimshaw)")
+    return math.sqrt(g * h) * terms[order]
 
 
 def solitary_wave_profile(x, t, *, a, h, x0, g=G):

@@ -89,6 +89,25 @@ def test_arrays_are_views_of_the_live_state():
     assert np.all(pos[fluid, 1] > 0)
 
 
+def test_surface_levels_are_the_gauges_readings_from_h():
+    c = small_tank(l0=0.004, length=0.3)
+    c.add_gauge("a", 0.1)
+    c.add_gauge("b", 0.2)
+    sim = mpe.Simulation(c)
+    water = sim.kind == 0
+    # The fill's columns: whole rows of volumes close to l0^2.
+    assert np.all(np.abs(sim.volumes[water] / c.l0 ** 2 - 1) < 0.05)
+    # The rule reads the relaxed surface 0.04 l0 high; the gauges take it off.
+    assert 0.01 * c.l0 < sim.gauge_offset < 0.08 * c.l0
+    sim.step(20)
+    levels = sim.surface_levels([0.1, 0.2])
+    g = sim.gauges
+    assert np.allclose(levels - c.depth, [g["a"][-1], g["b"][-1]], rtol=0, atol=1e-12)
+    assert np.all(np.abs(levels - c.depth) < 0.05 * c.l0)   # at rest, at h
+    own = mpe.WaveGauge("c", 0.1, c.l0, sim.gauge_offset)
+    assert own.level(sim) == pytest.approx(levels[0], abs=1e-12)
+
+
 class PythonOscillating(mpe.SeabedMotion):
     """X0 [sin(w t + phi) - sin(phi)], written like the built-in plug-in."""
 

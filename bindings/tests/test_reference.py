@@ -254,8 +254,15 @@ def test_solitary_wave_speed_and_profile():
         return abs(ref.solitary_wave_speed(e * h, h, order=2) / math.sqrt(G * h) - math.sqrt(1 + e - e * e / 20))
     assert gap(0.1) / gap(0.05) == pytest.approx(8, rel=0.1)
     assert ref.solitary_wave_speed(a, h, order=2) < c
-    with pytest.raises(ValueError, match="order = 3"):
-        ref.solitary_wave_speed(a, h, order=3)
+    # Grimshaw's third order against c^2/gh = 1 + e - e^2/20 - 3 e^3/70: the
+    # difference is fourth order (halving e divides it by 16)
+    def gap3(e):
+        return abs(ref.solitary_wave_speed(e * h, h, order=3) / math.sqrt(G * h)
+                   - math.sqrt(1 + e - e * e / 20 - 3 * e ** 3 / 70))
+    assert gap3(0.1) / gap3(0.05) == pytest.approx(16, rel=0.1)
+    assert ref.solitary_wave_speed(a, h, order=3) > ref.solitary_wave_speed(a, h, order=2)
+    with pytest.raises(ValueError, match="order = 4"):
+        ref.solitary_wave_speed(a, h, order=4)
     kappa = math.sqrt(3 * a / (4 * h ** 3))
     x = np.linspace(x0 + c * t - 1.0, x0 + c * t + 1.0, 200001)   # dx = 1e-5 m
     eta = ref.solitary_wave_profile(x, t, a=a, h=h, x0=x0)

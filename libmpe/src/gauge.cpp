@@ -69,11 +69,10 @@ std::optional<double> WaveGauge::level_of(const Particles& p, Visit each) const 
 
   // Where the water's volume, smoothed over a few spacings, falls to half:
   // sum_j V_j W(x_g, y) = 1/2. A surface particle stands for the water up to
-  // half its height above its centre, l0/2 at rest, more where a crest
-  // squeezes the surface row and stretches its rows apart (at a solitary
-  // wave of 0.5 h the rows are 0.6 l0 apart along and 1.8 l0 across: the
-  // crest stands 0.9 l0 above its top particles). The fill's rows are only
-  // the particles, so the volume, not the top centre, is what is conserved.
+  // half its height above its centre: l0/2 at rest, more where a crest
+  // squeezes the rows along and stretches them apart (at a solitary wave of
+  // 0.5 h, 0.6 l0 along and 1.8 l0 across: the water stands 0.9 l0 above
+  // the top centres). Particles keep their volume, not their spacing.
   const double hk = 1.3 * l0_, reach = 2 * hk;  // levels() relies on reach = 2.6 l0
   near_.clear();
   each([&](std::size_t i) {

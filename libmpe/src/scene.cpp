@@ -413,7 +413,8 @@ std::pair<double, double> Solver::surface_calibration(const Solver& s) {
   double read = 0;
   const int gauges = 16;
   for (int k = 0; k < gauges; ++k) {
-    const auto y = WaveGauge("", 0.5 * width + (k - 0.5 * (gauges - 1)) / gauges * (width / 3), l0).level(probe.particles_);
+    const double x = 0.5 * width + (k - 0.5 * (gauges - 1)) / gauges * (width / 3);
+    const auto y = WaveGauge("", x, l0).level(probe.particles_);
     if (!y) throw std::logic_error("surface calibration: a gauge of the relaxed tank gave no reading");
     read += *y / gauges;
   }

@@ -26,7 +26,8 @@ class WaveGauge {
   // the case's numerics (Solver::gauge_offset()); it is subtracted.
   WaveGauge(std::string name, double x, double l0, double offset = 0)
       : name_(std::move(name)), x_(x), l0_(l0), offset_(offset) {}
-  // Height y (m) of the water's surface at x_g, or nothing.
+  // Height y (m) of the water's surface at x_g, or nothing. Not for two
+  // threads at once on one gauge (it keeps a scratch list).
   std::optional<double> level(const Particles& p) const;
   // The same rule at each x (NaN: no reading), from one sort of the fluid
   // by x: a profile of thousands of points at the cost of a few gauges.

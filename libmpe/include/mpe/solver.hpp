@@ -68,7 +68,7 @@ class Solver {
   // at the fluid regions' top (m); 0 for the lattice start.
   double surface_offset() const { return surface_offset_; }
   // What the gauges' rule (gauge.hpp) reads above the relaxed surface at rest
-  // (m), measured on the same tank; 0 for the lattice start.
+  // (m), measured on the same tank; 0 without a relaxation.
   double gauge_offset() const { return gauge_offset_; }
 
  private:
