@@ -221,8 +221,13 @@ PYBIND11_MODULE(_core, m) {
              else throw CaseError("unknown concept '" + what +
                                   "' (known: kernel, neighbours, boundary, free_surface, stabiliser)");
            }, "concept"_a, "type"_a, "params"_a = py::dict())
-      .def("add_gauge", [](Case& c, const std::string& name, double x) { c.gauges.push_back({name, x}); },
-           "name"_a, "x"_a)
+      .def("add_gauge",
+           [](Case& c, const std::string& name, double x, const std::string& rule) {
+             if (rule != "volume" && rule != "top")
+               throw CaseError("gauge '" + name + "': rule = \"" + rule + "\" is not one of: volume, top");
+             c.gauges.push_back({name, x, rule});
+           },
+           "name"_a, "x"_a, "rule"_a = "volume")
       .def_property_readonly("fluid", [](const Case& c) {
         py::list out;
         for (const auto& r : c.fluid) out.append(py::make_tuple(r.x0, r.x1, r.y0, r.y1));
@@ -341,9 +346,10 @@ PYBIND11_MODULE(_core, m) {
       });
 
   py::class_<WaveGauge>(m, "WaveGauge", "Surface elevation at x (method.md §9); None: no valid reading.")
-      .def(py::init<std::string, double, double, double>(), "name"_a, "x"_a, "l0"_a, "offset"_a = 0.0,
+      .def(py::init<std::string, double, double, double, bool>(), "name"_a, "x"_a, "l0"_a, "offset"_a = 0.0,
+           "top"_a = false,
            "offset: what the rule reads above water at rest (m), Simulation.gauge_offset for a case's "
-           "gauges")
+           "gauges; top: the paper's rule, the top particles' centres + l0/2")
       .def("level", [](const WaveGauge& g, const Simulation& s) { return g.level(s.solver.particles()); })
       .def("elevation", [](const WaveGauge& g, const Simulation& s) {
              return g.elevation(s.solver.particles());

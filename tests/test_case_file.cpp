@@ -88,6 +88,7 @@ name = "a"
 x = 0.1
 [[gauge]]
 x = 1.2
+rule = "top"
 )";
 
 // The smallest valid case: what the defaults are checked against.
@@ -185,6 +186,8 @@ TEST_CASE("case file: a full case gives the expected values", "[case]") {
   CHECK(c.gauges[0].x == 0.1);
   CHECK(c.gauges[1].name == "g1");
   CHECK(c.gauges[1].x == 1.2);
+  CHECK(c.gauges[0].rule == "volume");
+  CHECK(c.gauges[1].rule == "top");
 }
 
 TEST_CASE("case file: defaults are filled", "[case]") {
@@ -309,6 +312,8 @@ TEST_CASE("case file: errors name the key and the accepted range", "[case]") {
                         Contains("'scene.start' must be a string"));
     REQUIRE_THROWS_WITH(parse_case(with("[kernel]\ntype = 3\n")), Contains("'kernel.type'"));
     REQUIRE_THROWS_WITH(parse_case(with("[[gauge]]\nx = {a = 1}\n")), Contains("'gauge.0.x'"));
+    REQUIRE_THROWS_WITH(parse_case(with("[[gauge]]\nx = 0.1\nrule = \"mass\"\n")),
+                        Contains("gauge.0.rule") && Contains("volume") && Contains("top"));
     REQUIRE_THROWS_WITH(parse_case(top("physics = 3\n")), Contains("'physics'"));
     REQUIRE_THROWS_WITH(parse_case(with("[gauge]\nx = 0.1\n")),
                         Contains("'gauge' must be an array of tables"));

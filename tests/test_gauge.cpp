@@ -176,6 +176,10 @@ TEST_CASE("a crest's stretched rows read the water's height, not their top centr
       const auto y = mpe::WaveGauge("g", xg, l0).level(p);
       REQUIRE(y.has_value());
       CHECK(std::abs(*y - (top + 0.5 * l0 / sx)) < (sx < 0.7 ? 0.035 : 0.012) * l0);
+      // The paper's rule, kept for comparison: the top centres + l0/2.
+      const auto paper = mpe::WaveGauge("g", xg, l0, 0.1 * l0, true).level(p);
+      REQUIRE(paper.has_value());
+      CHECK(std::abs(*paper - (top + 0.5 * l0)) < 1e-12);
     }
   }
 }

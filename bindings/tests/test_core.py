@@ -93,6 +93,9 @@ def test_surface_levels_are_the_gauges_readings_from_h():
     c = small_tank(l0=0.004, length=0.3)
     c.add_gauge("a", 0.1)
     c.add_gauge("b", 0.2)
+    c.add_gauge("paper", 0.2, rule="top")   # the top centres + l0/2
+    with pytest.raises(mpe.CaseError, match="volume, top"):
+        c.add_gauge("bad", 0.2, rule="mass")
     sim = mpe.Simulation(c)
     water = sim.kind == 0
     # The fill's columns: whole rows of volumes close to l0^2.
@@ -104,6 +107,7 @@ def test_surface_levels_are_the_gauges_readings_from_h():
     g = sim.gauges
     assert np.allclose(levels - c.depth, [g["a"][-1], g["b"][-1]], rtol=0, atol=1e-12)
     assert np.all(np.abs(levels - c.depth) < 0.05 * c.l0)   # at rest, at h
+    assert abs(g["paper"][-1]) < 0.05 * c.l0
     own = mpe.WaveGauge("c", 0.1, c.l0, sim.gauge_offset)
     assert own.level(sim) == pytest.approx(levels[0], abs=1e-12)
 

@@ -61,6 +61,7 @@
 //   [[gauge]]
 //   name = "x49h"                 # optional, default "g<index>" (index from 0); unique
 //   x = 2.47                      # m, required, inside the x-range of a fluid region
+//   rule = "volume"               # or "top": the top particles' centres + l0/2 (gauge.hpp)
 //
 // Plug-in tables: `type` (a string) picks the registry name; every other key
 // becomes a Params entry (integers and floats -> double, booleans -> bool,
@@ -398,10 +399,11 @@ void read_gauges(const toml::table& root, Case& c) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto& r : c.fluid) lo = std::min(lo, r.x0), hi = std::max(hi, r.x1);
   for (std::size_t i = 0; i < gauges.size(); ++i) {
-    Params p = fixed_section(*gauges[i], "gauge." + std::to_string(i), {"name", "x"});
+    Params p = fixed_section(*gauges[i], "gauge." + std::to_string(i), {"name", "x", "rule"});
     GaugeSpec g;
     g.name = p.text("name", "g" + std::to_string(i));
     g.x = p.number("x", -kBig, kBig);
+    g.rule = p.text("rule", g.rule, {"volume", "top"});
     p.check_all_used();
     if (g.name.empty()) throw CaseError("'" + p.qualified("name") + "' must not be empty");
     for (const auto& other : c.gauges)

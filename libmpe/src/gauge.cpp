@@ -66,6 +66,7 @@ std::optional<double> WaveGauge::level_of(const Particles& p, Visit each) const 
   // surface: report nothing rather than invent a value.
   if (left_y == none || right_y == none) return std::nullopt;
   const double top = left_y + (x_ - left_x) / (right_x - left_x) * (right_y - left_y);
+  if (top_) return top + 0.5 * l0_;
 
   // Where the water's volume, smoothed over a few spacings, falls to half:
   // sum_j V_j W(x_g, y) = 1/2. A surface particle stands for the water up to
@@ -105,7 +106,7 @@ std::optional<double> WaveGauge::level_of(const Particles& p, Visit each) const 
 std::vector<WaveGauge> make_gauges(const Case& c, double offset) {
   std::vector<WaveGauge> gauges;
   for (const GaugeSpec& g : c.gauges) {
-    gauges.emplace_back(g.name, g.x, c.l0, offset);
+    gauges.emplace_back(g.name, g.x, c.l0, offset, g.rule == "top");
     gauges.back().set_reference(c.depth);
   }
   return gauges;

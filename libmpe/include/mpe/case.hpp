@@ -40,7 +40,8 @@ struct BodySpec {
 
 struct GaugeSpec {
   std::string name;
-  double x = 0;  // m
+  double x = 0;                  // m
+  std::string rule = "volume";  // or "top": gauge.hpp
 };
 
 struct Case {

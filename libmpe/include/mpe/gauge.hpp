@@ -23,9 +23,10 @@ namespace mpe {
 class WaveGauge {
  public:
   // offset: what this rule reads above the surface of water at rest (m), for
-  // the case's numerics (Solver::gauge_offset()); it is subtracted.
-  WaveGauge(std::string name, double x, double l0, double offset = 0)
-      : name_(std::move(name)), x_(x), l0_(l0), offset_(offset) {}
+  // the case's numerics (Solver::gauge_offset()); it is subtracted. top: the
+  // paper's rule instead, the top centres joined by a line, + l0/2 (no offset).
+  WaveGauge(std::string name, double x, double l0, double offset = 0, bool top = false)
+      : name_(std::move(name)), x_(x), l0_(l0), offset_(top ? 0 : offset), top_(top) {}
   // Height y (m) of the water's surface at x_g, or nothing. Not for two
   // threads at once on one gauge (it keeps a scratch list).
   std::optional<double> level(const Particles& p) const;
@@ -49,11 +50,12 @@ class WaveGauge {
   template <class Visit>  // Visit(f) calls f(i) for (at least) every particle within 2.6 l0 of x_g in x
   std::optional<double> level_of(const Particles& p, Visit each) const;
   double x_, l0_, offset_, reference_ = 0;
+  bool top_;
   mutable std::vector<std::pair<Vec2, double>> near_;  // scratch: (position, volume) near x_g
 };
 
-// The case's gauges, reporting eta from the still-water level h; offset as
-// for WaveGauge.
+// The case's gauges, reporting eta from the still-water level h, each by
+// its spec's rule; offset as for WaveGauge.
 std::vector<WaveGauge> make_gauges(const Case& c, double offset = 0);
 
 // Event times on a grid k * interval (s): due once time has reached the next
