@@ -7,8 +7,6 @@
 
 #include "mpe/gauge.hpp"
 
-using mpe::Vec2;
-
 namespace {
 
 constexpr double l0 = 0.002;
@@ -136,7 +134,7 @@ TEST_CASE("gauge ignores non-surface and non-fluid particles", "[gauge]") {
 
   // Only non-surface fluid and surface-flagged walls near a gauge: no reading.
   mpe::Particles q;
-  q.add({1.0 - l0, 0.04}, mpe::Kind::fluid, -1, l0 * l0);  // spacing 2 l0: no neighbour within the window
+  q.add({1.0 - l0, 0.04}, mpe::Kind::fluid, -1, l0 * l0);
   q.add({1.0 + l0, 0.04}, mpe::Kind::fluid, -1, l0 * l0);
   q.add({1.0 - l0, 0.05}, mpe::Kind::wall);
   q.add({1.0 + l0, 0.05}, mpe::Kind::msd);
