@@ -223,9 +223,10 @@ PYBIND11_MODULE(_core, m) {
            }, "concept"_a, "type"_a, "params"_a = py::dict())
       .def("add_gauge",
            [](Case& c, const std::string& name, double x, const std::string& rule) {
-             if (rule != "volume" && rule != "top")
-               throw CaseError("gauge '" + name + "': rule = \"" + rule + "\" is not one of: volume, top");
-             c.gauges.push_back({name, x, rule});
+             // Checked as the case file checks it, with the same message.
+             Params p("gauge." + std::to_string(c.gauges.size()));
+             p.set("rule", std::string(rule));
+             c.gauges.push_back({name, x, p.text("rule", "volume", gauge_rules)});
            },
            "name"_a, "x"_a, "rule"_a = "volume")
       .def_property_readonly("fluid", [](const Case& c) {

@@ -186,7 +186,6 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     start = _time.perf_counter()
     sim = _core.Simulation(case)
     setup = _time.perf_counter() - start  # scene, fill and relaxation
-    level0 = case.depth  # eta from the still-water level h, as the gauges read it
     bar = ProgressBar() if (progress or (progress is None and ProgressBar.wanted())) else None
     out = Measured(x=x)
     targets = sorted(float(t) for t in times if 0 <= t <= case.t_end)
@@ -205,7 +204,7 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     for t in targets:
         advance_to(t)
         out.times.append(sim.time)
-        out.profiles.append(sim.surface_levels(x) - level0)
+        out.profiles.append(sim.surface_levels(x) - case.depth)  # eta from h, as the gauges read it
     advance_to(case.t_end)
     wall = _time.perf_counter() - loop
     if bar:

@@ -403,7 +403,7 @@ void read_gauges(const toml::table& root, Case& c) {
     GaugeSpec g;
     g.name = p.text("name", "g" + std::to_string(i));
     g.x = p.number("x", -kBig, kBig);
-    g.rule = p.text("rule", g.rule, {"volume", "top"});
+    g.rule = p.text("rule", g.rule, gauge_rules);
     p.check_all_used();
     if (g.name.empty()) throw CaseError("'" + p.qualified("name") + "' must not be empty");
     for (const auto& other : c.gauges)

@@ -32,10 +32,12 @@ std::vector<double> WaveGauge::levels(const Particles& p, std::span<const double
   std::sort(by_x.begin(), by_x.end());
   std::vector<double> y(xs.size(), std::numeric_limits<double>::quiet_NaN());
   const double reach = 2.6 * l0;  // the kernel's support, beyond the 2 l0 window
+  WaveGauge g("", 0, l0, offset);  // one gauge moved along: its scratch list is reused
   for (std::size_t k = 0; k < xs.size(); ++k) {
     const auto lo = std::lower_bound(by_x.begin(), by_x.end(), std::pair{xs[k] - reach, std::size_t{0}});
     const auto hi = std::upper_bound(lo, by_x.end(), std::pair{xs[k] + reach, p.size()});
-    const auto v = WaveGauge("", xs[k], l0, offset).level_of(p, [lo, hi](auto&& f) {
+    g.x_ = xs[k];
+    const auto v = g.level_of(p, [lo, hi](auto&& f) {
       for (auto it = lo; it != hi; ++it) f(it->second);
     });
     if (v) y[k] = *v;

@@ -410,13 +410,12 @@ std::pair<double, double> Solver::surface_calibration(const Solver& s) {
   const double c_probe = probe.context_.sound_speed;
   probe.settle(10 * depth / c_probe, 0.3 * depth / c_probe);
   const double rule = surface(), offset = depth - rule;
+  std::vector<double> xs(16);
+  for (std::size_t k = 0; k < xs.size(); ++k) xs[k] = 0.5 * width + (k - 7.5) / 16 * (width / 3);
   double read = 0;
-  const int gauges = 16;
-  for (int k = 0; k < gauges; ++k) {
-    const double x = 0.5 * width + (k - 0.5 * (gauges - 1)) / gauges * (width / 3);
-    const auto y = WaveGauge("", x, l0).level(probe.particles_);
-    if (!y) throw std::logic_error("surface calibration: a gauge of the relaxed tank gave no reading");
-    read += *y / gauges;
+  for (double y : WaveGauge::levels(probe.particles_, xs, l0, 0)) {
+    if (std::isnan(y)) throw std::logic_error("surface calibration: a gauge of the relaxed tank gave no reading");
+    read += y / xs.size();
   }
   std::lock_guard<std::mutex> lock(mutex);
   cache[key] = {offset / l0, (read - rule) / l0};

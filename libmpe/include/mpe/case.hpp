@@ -41,8 +41,9 @@ struct BodySpec {
 struct GaugeSpec {
   std::string name;
   double x = 0;                  // m
-  std::string rule = "volume";  // or "top": gauge.hpp
+  std::string rule = "volume";  // one of gauge_rules (gauge.hpp)
 };
+inline const std::vector<std::string> gauge_rules{"volume", "top"};
 
 struct Case {
   std::string name = "case";
