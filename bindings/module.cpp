@@ -313,6 +313,21 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("free_surface", [](py::object self) {
         return view(self.cast<const Simulation&>().solver.particles().free_surface, self);
       }, "(N,) uint8 view, 1 on the free surface")
+      .def("place_fluid", [](Simulation& s, py::array_t<double, py::array::c_style | py::array::forcecast> r,
+                             py::array_t<double, py::array::c_style | py::array::forcecast> v) {
+        auto rows = [](const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* name) {
+          if (a.ndim() != 2 || a.shape(1) != 2)
+            throw CaseError(std::string("place_fluid: '") + name + "' must be an (N, 2) array");
+          std::vector<Vec2> out(static_cast<std::size_t>(a.shape(0)));
+          for (std::size_t k = 0; k < out.size(); ++k) out[k] = Vec2(a.at(k, 0), a.at(k, 1));
+          return out;
+        };
+        s.solver.place_fluid(rows(r, "positions"), rows(v, "velocities"));
+        s.times.clear(), s.elevations.clear();
+        s.sample();
+      }, "positions"_a, "velocities"_a,
+         "Scripted initial conditions: put the fluid particles (in the order of kind == 0) at "
+         "positions (N, 2, m) with velocities (N, 2, m/s). The gauges' series restart from this state.")
       .def_property_readonly("counts", [](const Simulation& s) {
         const auto c = s.solver.counts();
         return py::dict("fluid"_a = c.fluid, "wall"_a = c.wall, "dummy"_a = c.dummy, "msd"_a = c.msd,

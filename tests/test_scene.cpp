@@ -204,3 +204,33 @@ TEST_CASE("neighbour lists hold every pair within r_e while a body moves (refres
     CHECK(s.body_pair_listings() > s.neighbour_builds());        // and the bodies' frames were listed between builds
   }
 }
+
+TEST_CASE("place_fluid moves the fluid and rebuilds the lists; bad input is refused", "[scene][neighbours]") {
+  // The same water with its particles renumbered end to end: every particle
+  // far from where its lists were built. A step must then give what the
+  // same step gives the unchanged twin, which stale lists could not.
+  Case c = tank(3.1, "staggered", 0.1);
+  Solver s(c), twin(c);
+  const auto& p = s.particles();
+  std::vector<std::size_t> fluid;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.kind[i] == Kind::fluid) fluid.push_back(i);
+  const std::size_t n = fluid.size();
+  std::vector<Vec2> r(n), v(n, Vec2::Zero());
+  for (std::size_t k = 0; k < n; ++k) r[k] = p.position[fluid[n - 1 - k]];
+  s.place_fluid(r, v);
+  s.step();
+  twin.step();
+  double dr = 0, dn = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = fluid[k], j = fluid[n - 1 - k];
+    dr = std::max(dr, (p.position[i] - twin.particles().position[j]).norm());
+    dn = std::max(dn, std::abs(p.number_density[i] - twin.particles().number_density[j]));
+  }
+  CHECK(dr < 1e-12);
+  CHECK(dn < 1e-9);
+  r.pop_back();
+  CHECK_THROWS_WITH(s.place_fluid(r, v), Catch::Contains("one row per fluid particle"));
+  r.emplace_back(std::nan(""), 0.0);
+  CHECK_THROWS_WITH(s.place_fluid(r, v), Catch::Contains("not finite"));
+}

@@ -180,7 +180,7 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
 void Solver::update_neighbours(std::span<const Vec2> positions) {
   const double skin = radius_ - context_.re, half_skin = 0.5 * skin, hs2 = half_skin * half_skin;
   const long n = static_cast<long>(positions.size());
-  bool rebuild = builds_ == 0 || half_skin <= 0;
+  bool rebuild = builds_ == 0 || lists_stale_ || half_skin <= 0;
   if (!rebuild) {
     int refresh = 0;
     double near2 = 0, far2 = 0;  // largest squared displacement since the body pairs' listing
@@ -223,6 +223,7 @@ void Solver::update_neighbours(std::span<const Vec2> positions) {
   std::fill(mover_.begin(), mover_.end(), 0);
   movers_.clear();
   ++builds_;
+  lists_stale_ = false;
 }
 
 // Re-anchors the particles that moved skin/2 from their anchors and lists
@@ -533,6 +534,25 @@ void Solver::move_bodies(double t_new) {
 
 // ---------------------------------------------------------------------------
 // The time step, method.md §7.
+
+void Solver::place_fluid(std::span<const Vec2> r, std::span<const Vec2> v) {
+  const std::size_t fluid = counts().fluid;
+  if (r.size() != fluid || v.size() != fluid)
+    throw CaseError("place_fluid: positions and velocities need one row per fluid particle (" +
+                    std::to_string(fluid) + "), got " + std::to_string(r.size()) + " and " +
+                    std::to_string(v.size()));
+  for (std::size_t k = 0; k < fluid; ++k)
+    if (!r[k].allFinite() || !v[k].allFinite())
+      throw CaseError("place_fluid: row " + std::to_string(k) + " is not finite");
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    if (particles_.kind[i] == Kind::fluid) {
+      particles_.position[i] = r[k];
+      particles_.velocity[i] = v[k];
+      ++k;
+    }
+  lists_stale_ = true;  // the skin test assumes small moves
+}
 
 void Solver::step() {
   using clock = std::chrono::steady_clock;

@@ -70,6 +70,11 @@ class Solver {
   // What the gauges' rule (gauge.hpp) reads above the relaxed surface at rest
   // (m), measured on the same tank; 0 without a relaxation.
   double gauge_offset() const { return gauge_offset_; }
+  // Scripted initial conditions: puts the fluid particles (in their order in
+  // particles()) at r with velocities v (m, m/s); the neighbour lists are
+  // rebuilt at the next step. Throws CaseError unless r and v hold one
+  // finite entry per fluid particle.
+  void place_fluid(std::span<const Vec2> r, std::span<const Vec2> v);
 
  private:
   Solver(const Case& c, bool calibrating);
@@ -150,6 +155,7 @@ class Solver {
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
   double settle_time_ = 0, surface_offset_ = 0, gauge_offset_ = 0;
   long steps_ = 0, builds_ = 0, refreshes_ = 0, body_listings_ = 0;
+  bool lists_stale_ = false;  // place_fluid moved particles: rebuild at the next step
   PhaseSeconds phases_;
   bool damping_ = false;  // settling phase
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any
