@@ -58,7 +58,8 @@ def _validate(args) -> int:
         print(f"leading crest a/h = {c['a_over_h']:.4f}, speed {c['speed']:.4f} m/s, "
               f"KdV {c['kdv_speed']:.4f} m/s ({100 * c['speed_error']:+.2f} %), "
               f"Laitone {c['laitone_speed']:.4f} m/s ({100 * c['speed_error_laitone']:+.2f} %), "
-              f"third order {c['third_order_speed']:.4f} m/s ({100 * c['speed_error_third_order']:+.2f} %)")
+              f"third order {c['third_order_speed']:.4f} m/s ({100 * c['speed_error_third_order']:+.2f} %), "
+              f"exact {c['exact_speed']:.4f} m/s ({100 * c['speed_error_exact']:+.2f} %)")
     if "oscillation" in m:
         o = m["oscillation"]
         print(f"wavelength {o['wavelength_mpe']:.4f} m, dispersion relation "
@@ -132,7 +133,7 @@ def main(argv=None) -> int:
 
     s = sub.add_parser("studies", help="run the validation studies; --docs rewrites docs/validation.md")
     s.add_argument("--only", nargs="+", choices=["small_gaussian", "paper_gaussian", "lee", "oscillating",
-                                                 "sensitivity", "stabilisers", "cases"],
+                                                 "sensitivity", "stabilisers", "cases", "long_waves"],
                    help="run only these studies")
     s.add_argument("--coarse", action="store_true", help="the small versions the tests run")
     s.add_argument("--docs", help="write DOCS/validation.md and DOCS/validation/*.png")

@@ -383,8 +383,8 @@ def track_leading_crest(case, m: Measured):
     and amplitude a (m), followed until it comes within 10 h of the end
     wall; the speed by a least-squares line over the second half of that
     record, against KdV's sqrt(gh) (1 + a / 2h) with the mean a (and
-    Laitone's second-order speed, which holds better at a/h ~ 0.4, and
-    Grimshaw's third-order one)."""
+    Laitone's second-order speed, which holds better at a/h ~ 0.4,
+    Grimshaw's third-order one and the potential-flow solitary wave's)."""
     b = _body(case)
     motion = reference_motion(case)
     half = reference_shape(case).half_width
@@ -418,13 +418,15 @@ def track_leading_crest(case, m: Measured):
     kdv = ref.solitary_wave_speed(a, case.depth, case.g)
     laitone = ref.solitary_wave_speed(a, case.depth, case.g, order=2)
     third = ref.solitary_wave_speed(a, case.depth, case.g, order=3)
+    exact = ref.solitary_wave_speed(a, case.depth, case.g, order="exact") if 0 < a / case.depth <= 0.7 else math.nan
     U = abs(float(np.asarray(motion.velocity(np.array([ts[-1]])))[0]))
     return {"t": ts.tolist(), "x": xs.tolist(), "a": amps.tolist(), "speed": speed,
             "height_change": height_change(ts, amps, *CREST_WINDOW),
             "a_mean": a, "a_over_h": a / case.depth, "kdv_speed": kdv,
             "speed_error": (speed - kdv) / kdv, "laitone_speed": laitone,
             "speed_error_laitone": (speed - laitone) / laitone, "third_order_speed": third,
-            "speed_error_third_order": (speed - third) / third, "body_speed": U,
+            "speed_error_third_order": (speed - third) / third, "exact_speed": exact,
+            "speed_error_exact": (speed - exact) / exact, "body_speed": U,
             "Fr": U / math.sqrt(case.g * case.depth)}
 
 

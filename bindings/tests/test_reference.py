@@ -263,6 +263,20 @@ def test_solitary_wave_speed_and_profile():
     assert ref.solitary_wave_speed(a, h, order=3) > ref.solitary_wave_speed(a, h, order=2)
     with pytest.raises(ValueError, match="order = 4"):
         ref.solitary_wave_speed(a, h, order=4)
+    # The potential-flow solitary wave against the series c^2/gh = 1 + e -
+    # e^2/20 - 3 e^3/70 (Fenton's to third order): the difference is fourth
+    # order (halving e divides it by 16), and doubling the modes changes the
+    # speed by less than 1e-7 at a/h = 0.5
+    def gap_exact(e):
+        return abs(ref.exact_solitary_froude(e) - math.sqrt(1 + e - e * e / 20 - 3 * e ** 3 / 70))
+    assert gap_exact(0.1) / gap_exact(0.05) == pytest.approx(16, rel=0.1)
+    assert ref.exact_solitary_froude(0.5, modes=200) == pytest.approx(ref.exact_solitary_froude(0.5), rel=1e-7)
+    # at a/h = 0.5 between Laitone's and Grimshaw's, nearer Laitone's
+    lai, third = (ref.solitary_wave_speed(0.5 * h, h, order=o) for o in (2, 3))
+    exact = ref.solitary_wave_speed(0.5 * h, h, order="exact")
+    assert lai < exact < third and exact - lai < third - exact
+    with pytest.raises(ValueError, match="0 < e <= 0.7"):
+        ref.exact_solitary_froude(0.8)
     kappa = math.sqrt(3 * a / (4 * h ** 3))
     x = np.linspace(x0 + c * t - 1.0, x0 + c * t + 1.0, 200001)   # dx = 1e-5 m
     eta = ref.solitary_wave_profile(x, t, a=a, h=h, x0=x0)
