@@ -33,10 +33,36 @@ TEST_CASE("third-order kernel values", "[kernel]") {
   auto c = make_kernel("classic", 3.1);
   CHECK(c->w(1.0) == Approx(2.1));
   CHECK(c->w(3.1) == 0.0);
+  auto w = make_kernel("wendland", 3.1);
+  CHECK(w->w(0.0) == Approx(1.0));
+  CHECK(w->w(1.55) == Approx(0.1875));               // (1/2)^4 (1 + 2)
+  CHECK(w->w(3.1e-3) == Approx(1.0 - 1e-5).epsilon(1e-7));  // flat at 0: 1 - 10 q^2
+  CHECK(w->w(3.1) == 0.0);
+}
+
+TEST_CASE("the Wendland kernel's lattice sum depends less on the packing's shape", "[kernel]") {
+  // Staggered rows sheared at equal area (rows s apart, s^-1 along them),
+  // s^2 = 1.5 (a column under a crest of half the depth): the third-order
+  // kernel's sum grows by about 1 %, Wendland's by about 0.3 %.
+  auto sum = [](const Kernel& k, double s) {
+    double n = 0;
+    for (int j = -8; j <= 8; ++j)
+      for (int i = -12; i <= 12; ++i) {
+        const double x = (i + 0.5 * (j & 1)) / s, y = j * s, r = std::hypot(x, y);
+        if (r > 0) n += k.w(r);
+      }
+    return n;
+  };
+  const double s = std::sqrt(1.5);
+  auto cubic = make_kernel("third_order", 3.1), wendland = make_kernel("wendland", 3.1);
+  const double grow_cubic = sum(*cubic, s) / sum(*cubic, 1.0) - 1;
+  const double grow_wendland = sum(*wendland, s) / sum(*wendland, 1.0) - 1;
+  CHECK(grow_cubic == Approx(0.0084).margin(0.001));
+  CHECK(std::abs(grow_wendland) < 0.4 * grow_cubic);
 }
 
 TEST_CASE("tabulated kernel matches the exact one", "[kernel]") {
-  for (const char* name : {"third_order", "classic"}) {
+  for (const char* name : {"third_order", "classic", "wendland"}) {
     auto k = make_kernel(name, 3.1 * 0.002);
     const double re = k->re();
     CHECK(k->w2(0.25 * re * re) == Approx(k->w(0.5 * re)));  // before tabulate(): exact
@@ -206,7 +232,7 @@ TEST_CASE("every shipped plug-in is registered; unknown names list the known one
     return out;
   };
   using V = std::vector<std::string>;
-  CHECK(names(Registry<Kernel>::instance()) == V{"classic", "third_order"});
+  CHECK(names(Registry<Kernel>::instance()) == V{"classic", "third_order", "wendland"});
   CHECK(names(Registry<NeighbourSearch>::instance()) == V{"kdtree"});
   CHECK(names(Registry<Boundary>::instance()) == V{"extrapolated", "wall_particles"});
   CHECK(names(Registry<FreeSurfaceDetector>::instance()) == V{"number_density", "two_criterion"});

@@ -60,6 +60,7 @@ const std::vector<Variant> variants{
     // the time step (default c dt / l0 = 0.3)
     {"as default, Courant 0.5", {"time.courant=0.5"}},
     {"as default, Courant 0.6", {"time.courant=0.6"}},
+    {"as default, Wendland C2 kernel", {"kernel.type=wendland"}},
 };
 
 }  // namespace
