@@ -479,6 +479,56 @@ def study_cases(source, out, level, threads=None, progress=None, reuse=False):
     return results, table
 
 
+# Study 8: long waves in a flat tank, no bed motion: the seiche's period
+# against linear theory (how fast MPE's long waves run, and what sets it) and
+# a solitary wave's speed against Laitone's and the exact one.
+LONG_WAVE_H = 0.04
+LONG_WAVE_VARIANTS = [  # at h/20: one change each
+    ("square lattice", ['scene.lattice="square"']),
+    ("Wendland C2 kernel", ['kernel.type="wendland"']),
+    ("k_c = 10", ["physics.sound_speed_factor=10"]),
+]
+
+
+def study_long_waves(source, out, level, threads=None, progress=None, reuse=False):
+    from . import waves
+    h = LONG_WAVE_H
+    saved = out / "long_waves" / "runs.json"
+    runs = json.loads(saved.read_text()) if reuse and saved.exists() else {}
+    jobs = [("seiche", f"h/{n}", n, []) for n in ((10, 20, 40) if level == "full" else (10,))]
+    if level == "full":
+        jobs += [("seiche", f"h/20, {label}", 20, over) for label, over in LONG_WAVE_VARIANTS]
+        jobs += [("solitary", "h/20", 20, []), ("solitary", "h/20, Wendland C2 kernel", 20, ['kernel.type="wendland"'])]
+    for kind, label, n, over in jobs:
+        key = f"{kind}: {label}"
+        if key in runs:
+            continue
+        if kind == "seiche":
+            runs[key] = waves.seiche_period(h, h / n, overrides=over, threads=threads)
+        else:
+            runs[key] = waves.solitary_wave_run(h, h / n, 0.5 * h, overrides=over, threads=threads)
+        saved.parent.mkdir(parents=True, exist_ok=True)
+        saved.write_text(json.dumps(runs, indent=1))
+    seiche_rows = [[key.split(": ", 1)[1], f"{r['kh']:.3f}", f"{100 * r['error']:+.2f} %",
+                    f"{100 * r['error_compressible']:+.2f} %", f"{r['amplitude_end']:.3f}", f"{r['particles']:,}"]
+                   for key, r in runs.items() if key.startswith("seiche")]
+    table = markdown_table(["seiche (h = 0.04 m, amplitude 0.1 h)", "k h", "ω against linear theory",
+                            "against linear theory with the weak compressibility", "amplitude after 1.5 periods / h",
+                            "particles"], seiche_rows)
+    solitary_rows = [[key.split(": ", 1)[1], f"{r['a']:.3f}", f"{r['froude']:.4f}",
+                      f"{100 * r['speed_error_laitone']:+.2f} %", f"{100 * r['speed_error_third_order']:+.2f} %",
+                      f"{100 * r['speed_error_exact']:+.2f} %", f"{100 * r['height_change']:+.1f} %"]
+                     for key, r in runs.items() if key.startswith("solitary")]
+    if solitary_rows:
+        table += "\n" + markdown_table(["solitary wave (a = 0.5 h at the start), 1-2 s", "a/h", "c / √(gh)",
+                                        "against Laitone", "against third order", "against exact",
+                                        "height change"], solitary_rows)
+    table += ("\nThe seiche: `mpe.waves.seiche_period` (python -m mpe studies --only long_waves); the "
+              "solitary wave: `mpe.waves.solitary_wave_run`, 100 h long, the crest 20 h from the left "
+              "wall; exact: `mpe.reference.exact_solitary_froude`.\n")
+    return runs, table
+
+
 STUDIES = {
     "small_gaussian": ("1. Small-amplitude Gaussian against linear theory, convergence", study_small_gaussian),
     "paper_gaussian": ("2. The paper's Gaussian (A = 0.045 m)", study_paper_gaussian),
@@ -487,6 +537,7 @@ STUDIES = {
     "sensitivity": ("5. Sensitivity to the reconstructed choices (on study 1)", study_sensitivity),
     "stabilisers": ("6. The stabilisers: still water, study 1 and the soliton side by side", study_stabilisers),
     "cases": ("7. Every shipped case run to its end", study_cases),
+    "long_waves": ("8. Long waves in a flat tank: a seiche's period and a solitary wave's speed", study_long_waves),
 }
 
 
@@ -549,6 +600,7 @@ def write_docs(out: Path, docs: Path):
         "sensitivity": lambda r: [],
         "stabilisers": lambda r: [("stabilisers", out / "stabilisers.png")],
         "cases": lambda r: [],
+        "long_waves": lambda r: [],
     }
     for name, (results, table) in done.items():
         title = STUDIES[name][0]
