@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from . import _core
 from . import reference as ref
 
 
@@ -97,7 +98,6 @@ def fit_frequency(t, y, omega_guess, spread=0.1, n=4001):
 
 def flat_tank(h, l0, length, t_end, overrides=()):
     """A closed flat tank of depth h and the given length (m), no gauges."""
-    from . import _core
     text = (f'name = "flat_tank"\n[scene]\ndepth = {h!r}\nl0 = {l0!r}\n'
             f'[scene.tank]\nx0 = 0.0\nlength = {length!r}\nwall_height = {3 * h!r}\n'
             f'[time]\nend = {t_end!r}\noutput_interval = 0\n')
@@ -127,7 +127,6 @@ def seiche_period(h, l0, *, length=None, amplitude=0.1, periods=1.5, overrides=(
     walls: its angular frequency from the mode's amplitude (a least-squares
     fit of the surface, read at 64 points, to the modes 0-7 of the tank),
     against linear theory with and without the weak compressibility."""
-    from . import _core
     if threads:
         _core.set_threads(int(threads))
     length = 12.5 * h if length is None else length
@@ -161,7 +160,6 @@ def solitary_wave_run(h, l0, a, *, length=100, start=20, t_end=2.0, window=(1.0,
     height every `every` s; its speed by least squares over `window` (s),
     against Laitone's, Grimshaw's and the exact speed for the mean height
     there."""
-    from . import _core
     if threads:
         _core.set_threads(int(threads))
     case = flat_tank(h, l0, length * h, t_end, overrides)
