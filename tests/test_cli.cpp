@@ -61,7 +61,7 @@ TEST_CASE("mpe exits 2 on a bad case or argument, before writing anything", "[cl
   CHECK(run("--version") == 0);
 }
 
-TEST_CASE("mpe bench runs and prints its figures; bad arguments exit 2", "[cli][bench]") {
+TEST_CASE("mpe bench runs and prints its figures, and bad arguments exit 2", "[cli][bench]") {
   // The benchmark's figures are read by people, not asserted (the machines
   // are shared and noisy): this checks only that it runs and reports.
   const fs::path log = fs::temp_directory_path() / "mpe_test_bench.txt";

@@ -197,7 +197,7 @@ TEST_CASE("the minimum pressure's error on a linear field scales with its weight
   CHECK((e5 - 0.5 * e1).norm() < 1e-9);
 }
 
-TEST_CASE("correction matrix is I in the bulk; fallback where it is singular", "[operators]") {
+TEST_CASE("correction matrix is I in the bulk, with the fallback where it is singular", "[operators]") {
   const int nx = 15, ny = 15;
   Patch patch(nx, ny);
   std::vector<double> p(patch.r.size());
@@ -225,7 +225,7 @@ TEST_CASE("correction matrix is I in the bulk; fallback where it is singular", "
   CHECK(g.gradient.y() == 0.0);
 }
 
-TEST_CASE("every shipped plug-in is registered; unknown names list the known ones", "[registry]") {
+TEST_CASE("every shipped plug-in is registered, and unknown names list the known ones", "[registry]") {
   auto names = [](auto& reg) {
     std::vector<std::string> out;
     for (auto* e : reg.entries()) out.push_back(e->name);

@@ -205,7 +205,7 @@ TEST_CASE("neighbour lists hold every pair within r_e while a body moves (refres
   }
 }
 
-TEST_CASE("place_fluid moves the fluid and rebuilds the lists; bad input is refused", "[scene][neighbours]") {
+TEST_CASE("place_fluid moves the fluid and rebuilds the lists, and refuses bad input", "[scene][neighbours]") {
   // The same water with its particles renumbered end to end: every particle
   // far from where its lists were built. A step must then give what the
   // same step gives the unchanged twin, which stale lists could not.
