@@ -718,11 +718,11 @@ def exact_solitary_froude(e, *, modes=100):
         # sinh(k_j y) / cosh(k_j) and cosh(k_j y) / cosh(k_j) without overflow
         up, down = np.exp(kj * (eta[:, None] - 1)), np.exp(-kj * (eta[:, None] + 1))
         sh, ch = (up - down) / damp, (up + down) / damp
-        return b0 * eta + (sh * cos_m) @ b, b0 + (kj * ch * cos_m) @ b, (kj * sh * sin_m) @ b, sh * cos_m
+        return b0 * eta + (sh * cos_m) @ b, b0 + (kj * ch * cos_m) @ b, (kj * sh * sin_m) @ b, sh, ch
 
     def residual(z, height):
         eta, b0, b, q, r = z[:n + 1], z[n + 1], z[n + 2:2 * n + 2], z[2 * n + 2], z[2 * n + 3]
-        psi, u, v, _ = flow(eta, b0, b)
+        psi, u, v, _, _ = flow(eta, b0, b)
         return np.concatenate([psi - q, 0.5 * (u * u + v * v) + eta - r,
                                [trap @ eta / n - 1, eta[0] - eta[-1] - height]])
 
@@ -733,9 +733,8 @@ def exact_solitary_froude(e, *, modes=100):
             if np.abs(res).max() < 1e-12:
                 return z
             eta, b0, b = z[:n + 1], z[n + 1], z[n + 2:2 * n + 2]
-            _, u, v, psi_b = flow(eta, b0, b)
-            up, down = np.exp(kj * (eta[:, None] - 1)), np.exp(-kj * (eta[:, None] + 1))
-            u_b, v_b = kj * (up + down) / damp * cos_m, kj * (up - down) / damp * sin_m
+            _, u, v, sh, ch = flow(eta, b0, b)
+            psi_b, u_b, v_b = sh * cos_m, kj * ch * cos_m, kj * sh * sin_m
             jac = np.zeros((res.size, z.size))
             # Point m's two equations depend on eta_m alone among the surface
             # heights: one shift of them all gives the diagonal.
@@ -761,9 +760,9 @@ def exact_solitary_froude(e, *, modes=100):
     trough = 1 - 2 * a0 / kappa / period
     eta = trough + a0 / np.cosh(kappa * x) ** 2
     c = math.sqrt(trough) * (1 + a0 / 2)
-    psi0, _, _, lhs = flow(eta, -c, np.zeros(n))
-    b = np.linalg.lstsq(lhs, -c * trough - psi0, rcond=None)[0]
-    _, u, v, _ = flow(eta, -c, b)
+    psi0, _, _, sh, _ = flow(eta, -c, np.zeros(n))
+    b = np.linalg.lstsq(sh * cos_m, -c * trough - psi0, rcond=None)[0]
+    _, u, v, _, _ = flow(eta, -c, b)
     z = np.concatenate([eta, [-c], b, [-c * trough, np.mean(0.5 * (u * u + v * v) + eta)]])
     heights = list(np.arange(a0, 0.97 * e, 0.05)) + [0.97 * e]
     for height in heights:

@@ -110,7 +110,7 @@ def linear_omega(k, h, g=ref.G, sound_speed=None):
     omega^2 = g m tanh(m h), m^2 = k^2 - omega^2 / c^2, lower than the
     incompressible one by about g h / 2 c^2 in the long-wave limit (2 % at
     c = 5 sqrt(g h))."""
-    om = math.sqrt(g * k * math.tanh(k * h))
+    om = float(ref._omega(k, h, g))
     if sound_speed is None:
         return om
     lo, hi = 0.5 * om, om
