@@ -100,6 +100,14 @@ TEST_CASE("Tait equation of state", "[operators]") {
   const double p = tait_pressure(1.02 * n0, n0, rho, c, gamma);
   CHECK(density_from_pressure(p, rho, c, gamma) == Approx(1.02 * rho).epsilon(1e-12));
   CHECK(density_from_pressure(0.0, rho, c, gamma) == rho);
+  // root's Newton steps agree with std::pow to the last bits over the EOS's range, and beyond it is std::pow.
+  for (double g : {2.0, 7.0, 16.0})
+    for (int i = 1; i <= 1000; ++i) {
+      const double x = 1.0 + 0.5 * i / 1000.0;
+      CHECK(root(x, g) == Approx(std::pow(x, 1.0 / g)).epsilon(4e-16));
+    }
+  CHECK(root(1.7, 7.0) == std::pow(1.7, 1.0 / 7.0));
+  CHECK(root(1.2, 7.5) == std::pow(1.2, 1.0 / 7.5));
   // Small compressions follow p = rho c^2 (n/n0 - 1).
   CHECK(tait_pressure(1.0001 * n0, n0, rho, c, gamma) == Approx(rho * c * c * 1e-4).epsilon(1e-3));
 }

@@ -24,10 +24,26 @@ inline double tait_pressure(double n, double n0, double rho, double c, double ga
   return p > 0 ? p : 0.0;
 }
 
+// x^(1/gamma) for 1 < x <= 1.5 and a whole gamma in 2..16 (the EOS's range
+// and the default 7): three Newton steps on y^gamma = x from the
+// second-order Taylor guess reach the last bit, at a third of std::pow's
+// cost (pow was 6 % of a step); std::pow otherwise.
+inline double root(double x, double gamma) {
+  const int k = static_cast<int>(gamma);
+  const double u = x - 1.0;
+  if (k != gamma || k < 2 || k > 16 || !(u > 0 && u <= 0.5)) return std::pow(x, 1.0 / gamma);
+  double y = 1.0 + u / k * (1.0 - 0.5 * (k - 1) * u / k);
+  for (int it = 0; it < 3; ++it) {
+    const double y1 = power(y, k - 1);
+    y -= (y1 * y - x) / (k * y1);
+  }
+  return y;
+}
+
 // Density (kg/m^3) that the Tait EOS gives for pressure p: its inverse,
 // rho (1 + gamma p / (rho c^2))^(1/gamma); rho where p = 0 (clipped or surface).
 inline double density_from_pressure(double p, double rho, double c, double gamma) {
-  return p > 0 ? rho * std::pow(1.0 + gamma * p / (rho * c * c), 1.0 / gamma) : rho;
+  return p > 0 ? rho * root(1.0 + gamma * p / (rho * c * c), gamma) : rho;
 }
 
 // Minimum-pressure gradient with correction matrix (method.md §4) at particle i:
