@@ -35,9 +35,16 @@ void add_bump(Case& c, double x_center, double speed) {
 }  // namespace
 
 TEST_CASE("wall particles have full support on the initial lattice", "[scene]") {
-  for (const char* lattice : {"staggered", "square"})
+  for (const char* lattice : {"staggered", "square", "hexagonal"})
   for (double re : {3.1, 4.0}) {
-    Solver s(tank(re, lattice));
+    // Water of whole rows (hexagonal rows are 0.93 l0 apart: 22 of them), so
+    // that the fill does not stretch them to fit the depth.
+    Case c = tank(re, lattice);
+    if (std::string(lattice) == "hexagonal") {
+      c.depth = 22 * 0.002 * std::sqrt(std::sqrt(3.0) / 2);
+      c.fluid[0].y1 = c.depth;
+    }
+    Solver s(c);
     const auto& p = s.particles();
     const double n0 = s.lattice().n0;
     int checked = 0;
@@ -50,13 +57,15 @@ TEST_CASE("wall particles have full support on the initial lattice", "[scene]") 
     }
     CHECK(checked > 100);
     // 2 dummy layers at r_e = 3.1 l0, 3 at 4.0 l0 (method.md §8), one more on
-    // the staggered lattice (its shifted rows): count the bed's rows.
+    // a shifted lattice (its shifted rows), and one more again where the
+    // hexagonal rows 0.93 l0 apart reach less far: count the bed's rows.
     std::set<long> rows;
+    const double dy = s.lattice().dy;
     for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.kind[i] == Kind::dummy && std::abs(p.position[i].x() - 0.0515) < 0.0006)
-        rows.insert(std::lround(p.position[i].y() / 0.002 - 0.5));
-    const bool staggered = std::string(lattice) == "staggered";
-    CHECK(rows.size() == (re == 3.1 ? 2u : 3u) + (staggered ? 1u : 0u));
+      if (p.kind[i] == Kind::dummy && std::abs(p.position[i].x() - 0.05) < 0.02)
+        rows.insert(std::lround(p.position[i].y() / dy - 0.5));
+    const std::string name = lattice;
+    CHECK(rows.size() == (re == 3.1 ? 2u : 3u) + (name != "square" ? 1u : 0u) + (name == "hexagonal" ? 1u : 0u));
   }
 }
 

@@ -61,6 +61,7 @@ const std::vector<Variant> variants{
     {"as default, Courant 0.5", {"time.courant=0.5"}},
     {"as default, Courant 0.6", {"time.courant=0.6"}},
     {"as default, Wendland C2 kernel", {"kernel.type=wendland"}},
+    {"as default, hexagonal lattice", {"scene.lattice=hexagonal"}},
 };
 
 }  // namespace

@@ -17,7 +17,7 @@
 //   depth = 0.04                  # still-water depth h (m), required, (0, 1e4]
 //   l0 = 0.002                    # particle spacing (m), required, (0, depth/4]
 //   re_over_l0 = 3.1              # r_e / l0, [2, 5]
-//   lattice = "staggered"         # "staggered" | "square"
+//   lattice = "staggered"         # "staggered" | "square" | "hexagonal"
 //   start = "hydrostatic"         # "hydrostatic" | "lattice"
 //   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 10 h / c
 //   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": 0.3 h / c
@@ -277,7 +277,7 @@ void read_scene(const toml::table& t, Case& c) {
   // At least four particles over the depth, or there is no interior at all.
   c.l0 = ranged(p, "l0", std::nullopt, 0, c.depth / 4, true, false);
   c.re_over_l0 = p.number("re_over_l0", c.re_over_l0, 2.0, 5.0);
-  c.lattice = p.text("lattice", c.lattice, {"staggered", "square"});
+  c.lattice = p.text("lattice", c.lattice, {"staggered", "square", "hexagonal"});
   c.start = p.text("start", c.start, {"hydrostatic", "lattice"});
   // "auto" is the default, said aloud.
   auto automatic = [&](const char* key) {

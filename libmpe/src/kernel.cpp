@@ -1,6 +1,7 @@
 #include "mpe/kernel.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace mpe {
 
@@ -15,16 +16,28 @@ void Kernel::tabulate() {
   inv_step_ = 1.0 / step;
 }
 
-Lattice lattice_constants(const Kernel& kernel, double l0, bool staggered) {
+Packing packing_from_name(const std::string& name) {
+  if (name == "square") return Packing::square;
+  if (name == "staggered") return Packing::staggered;
+  if (name == "hexagonal") return Packing::hexagonal;
+  throw std::invalid_argument("unknown packing \"" + name + "\" (square, staggered, hexagonal)");
+}
+
+Lattice lattice_constants(const Kernel& kernel, double l0, Packing packing) {
   Lattice L;
   L.l0 = l0;
-  L.staggered = staggered;
-  const int m = static_cast<int>(std::ceil(kernel.re() / l0)) + 1;
+  L.packing = packing;
+  L.dx = L.dy = l0;
+  if (packing == Packing::hexagonal) {
+    L.dx = l0 * std::sqrt(2.0 / std::sqrt(3.0));
+    L.dy = l0 * l0 / L.dx;
+  }
+  const int m = static_cast<int>(std::ceil(kernel.re() / L.dy)) + 1;
   double sum_w = 0, sum_r2w = 0, sum_rw = 0;
   for (int i = -m; i <= m; ++i)
     for (int j = -m; j <= m; ++j) {
       if (i == 0 && j == 0) continue;
-      const double r = l0 * std::hypot(i + (staggered && (j & 1) ? 0.5 : 0.0), j);
+      const double r = L.site(i, j).norm();
       if (r >= kernel.re() || r == 0) continue;
       const double w = kernel.w(r);
       sum_w += w;

@@ -22,36 +22,38 @@ namespace mpe {
 // column by column to its surface, bodies fitted.
 
 void Solver::build_scene() {
-  const double l0 = case_.l0;
+  const double l0 = case_.l0, dx = lattice_.dx, dy = lattice_.dy;
   const int pressure_layers = boundary_->pressure_layers();
-  // A staggered wall's shifted rows reach half a spacing less far out: one
-  // more layer keeps every wall particle's support full.
-  const int layers = pressure_layers + boundary_->dummy_layers() + (lattice_.staggered ? 1 : 0);
-  // Lattice nodes at ((i + 1/2) l0, (j + 1/2) l0); a rectangle holds the nodes
+  // The boundary counts its layers in l0; rows closer than l0 (hexagonal)
+  // need as many more as fill r_e, and shifted rows reach half a spacing
+  // less far out: one more keeps every wall particle's support full.
+  const int layers = pressure_layers + boundary_->dummy_layers() + (lattice_.shifted() ? 1 : 0) +
+                     static_cast<int>(std::ceil(context_.re / dy - 0.1) - std::ceil(context_.re / l0 - 0.1));
+  // Lattice nodes at ((i + 1/2) dx, (j + 1/2) dy); a rectangle holds the nodes
   // whose centre lies strictly inside it, from node lo(x0) to node hi(x1).
-  // On the staggered lattice the particles of odd rows are then placed l0/2
+  // On a shifted packing the particles of odd rows are then placed dx/2
   // to the right of their node, walls and water alike.
-  auto lo = [l0](double v) { return static_cast<long>(std::floor(v / l0 - 0.5)) + 1; };
-  auto hi = [l0](double v) { return static_cast<long>(std::ceil(v / l0 - 0.5)) - 1; };
+  auto lo = [](double v, double d) { return static_cast<long>(std::floor(v / d - 0.5)) + 1; };
+  auto hi = [](double v, double d) { return static_cast<long>(std::ceil(v / d - 0.5)) - 1; };
   long i0 = LONG_MAX, i1 = LONG_MIN, j0 = LONG_MAX, j1 = LONG_MIN;
   auto extend = [&](const Rect& r) {
-    i0 = std::min(i0, lo(r.x0));
-    i1 = std::max(i1, hi(r.x1));
-    j0 = std::min(j0, lo(r.y0));
-    j1 = std::max(j1, hi(r.y1));
+    i0 = std::min(i0, lo(r.x0, dx));
+    i1 = std::max(i1, hi(r.x1, dx));
+    j0 = std::min(j0, lo(r.y0, dy));
+    j1 = std::max(j1, hi(r.y1, dy));
   };
   for (const auto& r : case_.fluid) extend(r);
   for (const auto& r : case_.walls) extend(r);
   const long nx = i1 - i0 + 1, ny = j1 - j0 + 1;
   if (nx * ny > 400'000'000L) throw CaseError("the scene is too large for the lattice (over 4e8 nodes)");
-  auto covers = [l0](const Rect& r, long i, long j) {
-    const double x = (i + 0.5) * l0, y = (j + 0.5) * l0;
+  auto covers = [dx, dy](const Rect& r, long i, long j) {
+    const double x = (i + 0.5) * dx, y = (j + 0.5) * dy;
     return x > r.x0 && x < r.x1 && y > r.y0 && y < r.y1;
   };
   std::vector<std::uint8_t> solid(nx * ny, 0);
   for (const auto& r : case_.walls)
-    for (long i = std::max(i0, lo(r.x0)); i <= std::min(i1, hi(r.x1)); ++i)
-      for (long j = std::max(j0, lo(r.y0)); j <= std::min(j1, hi(r.y1)); ++j)
+    for (long i = std::max(i0, lo(r.x0, dx)); i <= std::min(i1, hi(r.x1, dx)); ++i)
+      for (long j = std::max(j0, lo(r.y0, dy)); j <= std::min(j1, hi(r.y1, dy)); ++j)
         if (covers(r, i, j)) solid[(i - i0) * ny + (j - j0)] = 1;
 
   // Chebyshev distance of each solid node to open space inside the scene's box
@@ -113,7 +115,7 @@ void Solver::build_scene() {
     for (long i = 0; i < nx; ++i)
       for (long j = 0; j < ny; ++j) {
         const int d = depth[i * ny + j];
-        const Vec2 p((i + i0 + 0.5 + (lattice_.staggered && ((j + j0) & 1) ? 0.5 : 0.0)) * l0, (j + j0 + 0.5) * l0);
+        const Vec2 p = lattice_.site(i + i0, j + j0) + Vec2(0.5 * dx, 0.5 * dy);
         if (d == 0 || taken[i * ny + j] || p.y() > 0 || p.x() <= water_x0 || p.x() >= water_x1 ||
             p.x() < xc + x_min - w || p.x() > xc + x_max + w)
           continue;
@@ -168,8 +170,8 @@ void Solver::build_scene() {
   // Fluid first (contiguous), then walls, then bodies.
   std::vector<std::uint8_t> is_fluid(nx * ny, 0);
   for (const auto& r : case_.fluid)
-    for (long i = std::max(i0, lo(r.x0)); i <= std::min(i1, hi(r.x1)); ++i)
-      for (long j = std::max(j0, lo(r.y0)); j <= std::min(j1, hi(r.y1)); ++j)
+    for (long i = std::max(i0, lo(r.x0, dx)); i <= std::min(i1, hi(r.x1, dx)); ++i)
+      for (long j = std::max(j0, lo(r.y0, dy)); j <= std::min(j1, hi(r.y1, dy)); ++j)
         if (covers(r, i, j) && !solid[(i - i0) * ny + (j - j0)]) is_fluid[(i - i0) * ny + (j - j0)] = 1;
   // Where the water of a run that starts on the bed begins: on a deforming
   // bed's surface, or on top of a rigid body.
@@ -191,21 +193,30 @@ void Solver::build_scene() {
   // lowest (at 3 % of h: over the steeper flank higher up, the dislocation
   // is noisier).
   double highest = 0;
-  for (long i = 0; i < nx; ++i) highest = std::max(highest, floor_at((i + i0 + 0.5) * l0, 0.0));
+  for (long i = 0; i < nx; ++i) highest = std::max(highest, floor_at((i + i0 + 0.5) * dx, 0.0));
   const double min_volume = highest < 0.04 * case_.depth ? 0.95 : 0.97;
   std::vector<Cell> cells;
   for (long i = 0; i < nx; ++i) {
-    const double x = (i + i0 + 0.5) * l0;
+    const double x = (i + i0 + 0.5) * dx;
     for (long j = 0; j < ny; ++j) {
       if (!is_fluid[i * ny + j]) continue;
       long top = j;
       while (top + 1 < ny && is_fluid[i * ny + top + 1]) ++top;
-      fill_column((j + j0) * l0, floor_at(x, (j + j0) * l0), (top + j0 + 1) * l0 + surface_offset_, min_volume,
-                  cells);
+      // The run's top: its fluid region's top where water ends there (so the
+      // surface is at y = h whether or not h is a whole number of rows), or
+      // the top node's edge under a wall.
+      double y_top = (top + j0 + 1) * dy;
+      if (!(top + 1 < ny && solid[i * ny + top + 1]))
+        for (const auto& r : case_.fluid)
+          if (covers(r, i + i0, top + j0) && std::abs(r.y1 - y_top) < dy) y_top = r.y1;
+      const long bare = fill_column((j + j0) * dy, floor_at(x, (j + j0) * dy), y_top + surface_offset_,
+                                    min_volume, cells);
       for (const Cell& cell : cells) {
-        // Rows counted from the top, as they line up across columns.
-        const bool odd = lattice_.staggered && ((top + j0 - cell.row) & 1);
-        const Vec2 p(x + (odd ? 0.5 * l0 : 0.0), cell.y);
+        // Rows counted from the top, as they line up across columns, and
+        // shifted so that the bare bed's lowest row would sit in the hollows
+        // of the wall's top row (node j - 1), as the next row of its lattice.
+        const bool odd = lattice_.shifted() && ((j + j0 + bare - 1 - cell.row) & 1);
+        const Vec2 p(x + (odd ? 0.5 * dx : 0.0), cell.y);
         if (near_body(p)) continue;
         particles_.add(p, Kind::fluid, -1, cell.volume);
         particles_.pressure.back() = cell.pressure;
@@ -217,8 +228,7 @@ void Solver::build_scene() {
     for (long j = 0; j < ny; ++j) {
       const int d = depth[i * ny + j];
       if (d == 0 || taken[i * ny + j]) continue;
-      const bool odd = lattice_.staggered && ((j + j0) & 1);
-      particles_.add(Vec2((i + i0 + 0.5 + (odd ? 0.5 : 0.0)) * l0, (j + j0 + 0.5) * l0),
+      particles_.add(lattice_.site(i + i0, j + j0) + Vec2(0.5 * dx, 0.5 * dy),
                      d <= pressure_layers ? Kind::wall : Kind::dummy, -1, l0 * l0);
     }
   body_origin_.assign(particles_.size(), Vec2::Zero());
@@ -228,7 +238,7 @@ void Solver::build_scene() {
   }
   if (particles_.count(Kind::fluid) == 0) throw CaseError("the fluid regions hold no particle at this l0");
 
-  // Store the particles column by column (l0-wide columns, then y),
+  // Store the particles column by column (dx-wide columns, then y),
   // water, walls and bodies together: a particle's neighbours then lie
   // within a few hundred places of it in every array, and each thread's
   // share of a loop holds its share of the water.
@@ -236,7 +246,7 @@ void Solver::build_scene() {
   std::vector<std::pair<std::pair<long, double>, std::size_t>> key(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Vec2& r = particles_.position[k];
-    key[k] = {{static_cast<long>(std::floor(r.x() / l0 - 0.25)), r.y()}, k};  // a staggered row sits l0/2 right
+    key[k] = {{static_cast<long>(std::floor(r.x() / dx - 0.25)), r.y()}, k};  // a shifted row sits dx/2 right
   }
   std::sort(key.begin(), key.end());
   auto permute = [&](auto& a) {
@@ -258,11 +268,11 @@ void Solver::build_scene() {
 // it. (Rows aligned with the flat bed's and a lowest particle taking the
 // remainder, of volume v/2 to 3v/2, were tried: over a body they made ten
 // times the noise of this even spread.)
-void Solver::fill_column(double y_base, double y_lo, double y_hi, double min_volume,
+long Solver::fill_column(double y_base, double y_lo, double y_hi, double min_volume,
                          std::vector<Cell>& cells) const {
   const double l0 = case_.l0, height = y_hi - y_lo;
   cells.clear();
-  if (height < 0.5 * l0) return;
+  if (height < 0.5 * l0) return 0;
   const double c = context_.sound_speed;
   const bool hydrostatic = case_.start == "hydrostatic", local = case_.momentum_density == "local";
   const double g = hydrostatic ? case_.g : 0.0;
@@ -272,11 +282,11 @@ void Solver::fill_column(double y_base, double y_lo, double y_hi, double min_vol
   auto stack = [&](double v, long rows, bool keep, double height) {
     double y = 0, p_top = 0;
     for (long k = 0; k < rows; ++k) {
-      double cell = l0, p = p_top;
+      double cell = lattice_.dy, p = p_top;
       for (int it = 0; it < 3; ++it) {
         const double rho = local ? density_from_pressure(p, case_.rho, c, case_.gamma) : case_.rho;
         p = p_top + 0.5 * rho * g * cell;
-        cell = l0 / row_compression(std::pow(1.0 + case_.gamma * p / (case_.rho * c * c), 1.0 / case_.gamma) / v);
+        cell = lattice_.dy / row_compression(std::pow(1.0 + case_.gamma * p / (case_.rho * c * c), 1.0 / case_.gamma) / v);
       }
       if (keep) cells.push_back({y_hi - y - 0.5 * cell, v * l0 * l0, p, static_cast<int>(k)});
       y += cell;
@@ -292,9 +302,9 @@ void Solver::fill_column(double y_base, double y_lo, double y_hi, double min_vol
   // volumes are up to 2 % off l0^2 (0.97 left study 1's bed, A = 0.025 h,
   // a row short at l0 = h/40).
   const double fractional = stack(1.0, LONG_MAX, false, height);
-  long rows = std::max(1L, std::lround(fractional));
+  long rows = std::max(1L, std::lround(fractional)), bare = rows;
   if (y_lo > y_base) {
-    const long bare = std::max(1L, std::lround(stack(1.0, LONG_MAX, false, y_hi - y_base)));
+    bare = std::max(1L, std::lround(stack(1.0, LONG_MAX, false, y_hi - y_base)));
     rows = std::max(rows, std::min(bare, static_cast<long>(std::floor(fractional / min_volume))));
   }
   double v_lo = 0.5, v_hi = 2.0;
@@ -303,20 +313,21 @@ void Solver::fill_column(double y_base, double y_lo, double y_hi, double min_vol
     (stack(v, rows, false, height) < height ? v_lo : v_hi) = v;
   }
   stack(0.5 * (v_lo + v_hi), rows, true, height);
+  return bare;
 }
 
-// The uniaxial compression s of the case's lattice (rows l0 / s apart, l0
+// The uniaxial compression s of the case's lattice (rows dy / s apart, dx
 // along a row) whose number density is `ratio` n0: tabulated once from the
 // kernel (at r_e = 3.1 l0 it grows 1.30 times as fast as the density).
 double Solver::row_compression(double ratio) const {
   if (compression_table_.empty()) {
-    const int m = static_cast<int>(std::ceil(2 * context_.re / case_.l0)) + 1;
+    const int m = static_cast<int>(std::ceil(2 * context_.re / lattice_.dy)) + 1;
     for (int k = 0; k <= 2000; ++k) {
       const double s = 0.6 + 0.6 * k / 2000.0;  // 0.6 .. 1.2
       double n = 0;
       for (int i = -m; i <= m; ++i)
         for (int j = -m; j <= m; ++j)
-          if (i || j) n += kernel_->w(case_.l0 * std::hypot(i + (lattice_.staggered && (j & 1) ? 0.5 : 0.0), j / s));
+          if (i || j) n += kernel_->w(lattice_.site(i, j, s).norm());
       compression_table_.emplace_back(n / lattice_.n0, s);
     }
   }
@@ -402,7 +413,7 @@ std::pair<double, double> Solver::surface_calibration(const Solver& s) {
     for (std::size_t i = 0; i < p.size(); ++i)
       if (p.kind[i] == Kind::fluid && p.position[i].y() > depth - l0 &&
           std::abs(p.position[i].x() - 0.5 * width) < width / 6)
-        sum += p.position[i].y() + 0.5 * p.volume[i] / l0, ++count;
+        sum += p.position[i].y() + 0.5 * p.volume[i] / probe.lattice_.dx, ++count;
     return sum / count;
   };
   // The sink is the top rows' own acoustic relaxation, whatever damping the

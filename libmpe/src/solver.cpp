@@ -46,8 +46,8 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   if (!std::isfinite(c.settle_time)) throw CaseError("'scene.settle_time' must be a number (< 0: auto)");
   if (!std::isfinite(c.settle_damping) || c.settle_damping == 0)
     throw CaseError("'scene.settle_damping' must be > 0 s (< 0: auto)");
-  if (c.lattice != "staggered" && c.lattice != "square")
-    throw CaseError("'scene.lattice' = \"" + c.lattice + "\" is not one of: staggered, square");
+  if (c.lattice != "staggered" && c.lattice != "square" && c.lattice != "hexagonal")
+    throw CaseError("'scene.lattice' = \"" + c.lattice + "\" is not one of: staggered, square, hexagonal");
   if (!(c.skin_over_l0 >= 0 && c.skin_over_l0 <= 2))
     throw CaseError("'neighbours.skin' = " + fmt(c.skin_over_l0) + " is out of range [0, 2] (in l0)");
 
@@ -96,7 +96,7 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
                                                                 c.free_surface.params, context_);
   for (const auto& s : c.stabilisers)
     stabilisers_.push_back(Registry<Stabiliser>::instance().create(s.type, s.params, context_));
-  lattice_ = lattice_constants(*kernel_, c.l0, c.lattice == "staggered");
+  lattice_ = lattice_constants(*kernel_, c.l0, packing_from_name(c.lattice));
   kernel_->tabulate();
   radius_ = context_.re + c.skin_over_l0 * c.l0;
   settle_time_ = c.settle_time >= 0 ? c.settle_time : 10 * c.depth / context_.sound_speed;

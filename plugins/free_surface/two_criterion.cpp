@@ -12,12 +12,12 @@ namespace mpe {
 namespace {
 
 // M/M0 of a particle one row below a flat lattice surface (M0 of the same lattice).
-double second_layer_ratio(const Kernel& k, double l0, bool staggered) {
-  const int m = static_cast<int>(std::ceil(k.re() / l0)) + 1;
+double second_layer_ratio(const Kernel& k, const Lattice& lattice) {
+  const int m = static_cast<int>(std::ceil(k.re() / lattice.dy)) + 1;
   double full = 0, second = 0;
   for (int i = -m; i <= m; ++i)
     for (int j = -m; j <= m; ++j) {
-      const double r = l0 * std::hypot(i + (staggered && (j & 1) ? 0.5 : 0.0), j);
+      const double r = lattice.site(i, j).norm();
       if (r == 0 || r >= k.re()) continue;
       full += r * k.w(r);
       if (j <= 1) second += r * k.w(r);
@@ -30,7 +30,7 @@ class TwoCriterion final : public FreeSurfaceDetector {
   TwoCriterion(double beta_n, double beta_m) : beta_n_(beta_n), beta_m_(beta_m) {}
 
   void detect(const Configuration& c, std::span<std::uint8_t> flag) const override {
-    const double beta_m = beta_m_ > 0 ? beta_m_ : 0.941 * second_layer_ratio(c.kernel, c.lattice.l0, c.lattice.staggered);
+    const double beta_m = beta_m_ > 0 ? beta_m_ : 0.941 * second_layer_ratio(c.kernel, c.lattice);
     const long n = static_cast<long>(c.position.size());
     const double re2 = c.kernel.re() * c.kernel.re();
     const double n_limit = beta_n_ * c.lattice.n0, m_limit = beta_m * c.lattice.m0;

@@ -2,6 +2,7 @@
 // Weight function w(r) shared by every operator, and the lattice constants
 // computed from it on the initial square lattice (method.md §1).
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "mpe/particles.hpp"
@@ -36,18 +37,31 @@ class Kernel {
   std::vector<double> table_;
 };
 
-// Sums over the neighbours of an interior particle of a square lattice of
-// spacing l0, evaluated numerically (never from a continuum formula).
+// The packing a scene is filled with. Each particle has the volume l0^2:
+// square and staggered rows are l0 apart with l0 along a row; hexagonal
+// rows are sqrt(3)/2 a apart with a = (2 / sqrt(3))^(1/2) l0 = 1.0746 l0
+// along a row (six neighbours at a).
+enum class Packing { square, staggered, hexagonal };
+// "square", "staggered", "hexagonal"; throws std::invalid_argument otherwise.
+Packing packing_from_name(const std::string& name);
+
+// Sums over the neighbours of an interior particle of the packing, evaluated
+// numerically (never from a continuum formula).
 struct Lattice {
   double l0 = 0;
   double n0 = 0;      // sum w
   double lambda = 0;  // sum r^2 w / sum w (m^2)
   double m0 = 0;      // sum r w (m), for the surface test
-  bool staggered = false;
+  Packing packing = Packing::square;
+  double dx = 0, dy = 0;  // spacing along a row and between rows (m); dx dy = l0^2
+  // Odd rows shifted by dx / 2 (each particle in the hollow between two of the row below).
+  bool shifted() const { return packing != Packing::square; }
+  // Node (i, j) relative to node (0, 0), rows scaled by 1/s (a uniaxial compression s).
+  Vec2 site(long i, long j, double s = 1.0) const {
+    return {(static_cast<double>(i) + (shifted() && (j & 1) ? 0.5 : 0.0)) * dx, static_cast<double>(j) * dy / s};
+  }
 };
 
-// staggered: every other row shifted by l0 / 2 (each particle sits in the
-// hollow between two of the row below).
-Lattice lattice_constants(const Kernel& kernel, double l0, bool staggered = false);
+Lattice lattice_constants(const Kernel& kernel, double l0, Packing packing = Packing::square);
 
 }  // namespace mpe
