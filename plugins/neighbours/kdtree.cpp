@@ -25,8 +25,12 @@ class KdTree final : public NeighbourSearch {
   explicit KdTree(int leaf_size) : leaf_size_(leaf_size) {}
 
   void index(std::span<const Vec2> points) override {
+    // One tree, built again on the new points (it reads cloud_ by reference):
+    // its index array keeps its capacity, so a rebuild in the time loop
+    // allocates only the node pool's blocks, which nanoflann 1.4 frees and
+    // takes anew in every buildIndex().
     cloud_.p = points;
-    tree_ = std::make_unique<Tree>(2, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size_));
+    if (!tree_) tree_ = std::make_unique<Tree>(2, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size_));
     tree_->buildIndex();
   }
 
