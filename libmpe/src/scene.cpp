@@ -209,13 +209,14 @@ void Solver::build_scene() {
       if (!(top + 1 < ny && solid[i * ny + top + 1]))
         for (const auto& r : case_.fluid)
           if (covers(r, i + i0, top + j0) && std::abs(r.y1 - y_top) < dy) y_top = r.y1;
-      const long bare = fill_column((j + j0) * dy, floor_at(x, (j + j0) * dy), y_top + surface_offset_,
-                                    min_volume, cells);
+      fill_column((j + j0) * dy, floor_at(x, (j + j0) * dy), y_top + surface_offset_, min_volume, cells);
       for (const Cell& cell : cells) {
-        // Rows counted from the top, as they line up across columns, and
-        // shifted so that the bare bed's lowest row would sit in the hollows
-        // of the wall's top row (node j - 1), as the next row of its lattice.
-        const bool odd = lattice_.shifted() && ((j + j0 + bare - 1 - cell.row) & 1);
+        // Rows counted from the top, as they line up across columns. (Where
+        // the fit puts more rows than nodes, the lowest row then sits above
+        // the wall's top row rather than in its hollows: so at l0 = h/40 in
+        // the shipped tank. Shifting it into the hollows made still water
+        // there four times as noisy: docs/validation_findings.md.)
+        const bool odd = lattice_.shifted() && ((top + j0 - cell.row) & 1);
         const Vec2 p(x + (odd ? 0.5 * dx : 0.0), cell.y);
         if (near_body(p)) continue;
         particles_.add(p, Kind::fluid, -1, cell.volume);
@@ -268,11 +269,11 @@ void Solver::build_scene() {
 // it. (Rows aligned with the flat bed's and a lowest particle taking the
 // remainder, of volume v/2 to 3v/2, were tried: over a body they made ten
 // times the noise of this even spread.)
-long Solver::fill_column(double y_base, double y_lo, double y_hi, double min_volume,
+void Solver::fill_column(double y_base, double y_lo, double y_hi, double min_volume,
                          std::vector<Cell>& cells) const {
   const double l0 = case_.l0, height = y_hi - y_lo;
   cells.clear();
-  if (height < 0.5 * l0) return 0;
+  if (height < 0.5 * l0) return;
   const double c = context_.sound_speed;
   const bool hydrostatic = case_.start == "hydrostatic", local = case_.momentum_density == "local";
   const double g = hydrostatic ? case_.g : 0.0;
@@ -302,9 +303,9 @@ long Solver::fill_column(double y_base, double y_lo, double y_hi, double min_vol
   // volumes are up to 2 % off l0^2 (0.97 left study 1's bed, A = 0.025 h,
   // a row short at l0 = h/40).
   const double fractional = stack(1.0, LONG_MAX, false, height);
-  long rows = std::max(1L, std::lround(fractional)), bare = rows;
+  long rows = std::max(1L, std::lround(fractional));
   if (y_lo > y_base) {
-    bare = std::max(1L, std::lround(stack(1.0, LONG_MAX, false, y_hi - y_base)));
+    const long bare = std::max(1L, std::lround(stack(1.0, LONG_MAX, false, y_hi - y_base)));
     rows = std::max(rows, std::min(bare, static_cast<long>(std::floor(fractional / min_volume))));
   }
   double v_lo = 0.5, v_hi = 2.0;
@@ -313,7 +314,6 @@ long Solver::fill_column(double y_base, double y_lo, double y_hi, double min_vol
     (stack(v, rows, false, height) < height ? v_lo : v_hi) = v;
   }
   stack(0.5 * (v_lo + v_hi), rows, true, height);
-  return bare;
 }
 
 // The uniaxial compression s of the case's lattice (rows dy / s apart, dx

@@ -84,8 +84,7 @@ class Solver {
     double y, volume, pressure;  // centre (m), m^2, Pa
     int row;                             // from the top of the column
   };
-  // Returns the rows a column over the bare bed (from y_base) would hold.
-  long fill_column(double y_base, double y_lo, double y_hi, double min_volume, std::vector<Cell>& cells) const;
+  void fill_column(double y_base, double y_lo, double y_hi, double min_volume, std::vector<Cell>& cells) const;
   double row_compression(double ratio) const;
   void settle(double duration, double tau);
   void update_neighbours(std::span<const Vec2> positions);
