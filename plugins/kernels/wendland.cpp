@@ -1,7 +1,7 @@
 // Wendland C2 kernel w = (1 - r/r_e)^4 (1 + 4 r/r_e), smooth at r = 0. Its
 // lattice sums depend less on how the particles are arranged at a given
 // density than the third-order kernel's (on a lattice squeezed to a 1.5:1
-// aspect at equal area, +0.3 % against +1.0 % at r_e = 3.1 l0), so its
+// aspect at equal area, +0.26 % against +0.84 % at r_e = 3.1 l0), so its
 // number density reads a deformed lattice closer to its density.
 #include "mpe/kernel.hpp"
 #include "mpe/registry.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 // Weight function w(r) shared by every operator, and the lattice constants
-// computed from it on the initial square lattice (method.md §1).
+// computed from it on the scene's packing (method.md §1).
 #include <cmath>
 #include <string>
 #include <vector>
