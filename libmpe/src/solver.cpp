@@ -616,7 +616,7 @@ void Solver::viscosity_pass() {
   Mat2* const velocity_gradient = velocity_gradient_.data();
   const double gy = -case_.g;
   const double nu_lap = case_.nu * 2.0 * kDim / (lattice_.lambda * lattice_.n0);
-  const Kernel& kernel = *kernel_;
+  const Kernel::Table w2 = kernel_->table();  // the lists below are cut to the support
   const PairViscosity pv = Fused ? *pair_viscosity_ : PairViscosity{};
   const double pv_scale = pv.coefficient / lattice_.n0;
 #pragma omp parallel for schedule(static)
@@ -632,7 +632,7 @@ void Solver::viscosity_pass() {
     VelocityGradientSum grad;  // for the stabilisers, over fluid pairs
     for (int j : cut_to_support(particles_.position, i)) {
       const double x = r[j].x() - xi, y = r[j].y() - yi, du = v[j].x() - ui, dw = v[j].y() - wi;
-      const double d2 = x * x + y * y, w = kernel.w2(d2);
+      const double d2 = x * x + y * y, w = w2(d2);
       sx += du * w, sy += dw * w;
       if constexpr (Gradient && Fused) {
         // One division for both: 1 / (r^2 (r^2 + eps)), and 1 / r^2 from it.
@@ -666,6 +666,7 @@ void Solver::pressure_at_predicted(bool evolve) {
   const auto& volume = particles_.volume;
   const double inv_l0_2 = 1.0 / (case_.l0 * case_.l0);
   const Vec2* const rs = r_star_.data();
+  const Kernel::Table w2 = kernel.table();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     // Each neighbour counts with its volume in l0^2 (1 on the lattice).
@@ -676,7 +677,7 @@ void Solver::pressure_at_predicted(bool evolve) {
       const double xi = rs[i].x(), yi = rs[i].y();
       for (int j : cut_to_support(r_star_, i)) {
         const double x = rs[j].x() - xi, y = rs[j].y() - yi;
-        sum += volume[j] * kernel.w2(x * x + y * y);
+        sum += volume[j] * w2(x * x + y * y);
       }
     }
     n_star_[i] = sum * inv_l0_2;

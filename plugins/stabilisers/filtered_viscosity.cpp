@@ -43,6 +43,7 @@ class FilteredViscosity final : public Stabiliser {
     const Mat2* const grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_).data() : nullptr;
     Vec2* const out = accel.data();
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
+    const Kernel::Table table = conf.kernel.table();
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (kind[i] != Kind::fluid) continue;
@@ -52,7 +53,7 @@ class FilteredViscosity final : public Stabiliser {
         const bool fluid = kind[j] == Kind::fluid;
         if (!fluid && !noslip_) continue;
         const double x = r[j].x() - xi, y = r[j].y() - yi, d2 = x * x + y * y;
-        if (d2 >= re2) continue;
+        if (!(d2 < re2)) continue;
         double du = vp[j].x() - ui, dw = vp[j].y() - wi;
         if (fluid && reconstruct_) {  // minus (G_i + G_j) r_ji / 2
           const Mat2& a = grad[i];
@@ -60,7 +61,7 @@ class FilteredViscosity final : public Stabiliser {
           du -= 0.5 * ((a(0, 0) + b(0, 0)) * x + (a(0, 1) + b(0, 1)) * y);
           dw -= 0.5 * ((a(1, 0) + b(1, 0)) * x + (a(1, 1) + b(1, 1)) * y);
         }
-        const double w = conf.kernel.w2(d2);
+        const double w = table.w ? table(d2) : conf.kernel.w2(d2);
         sx += du * w, sy += dw * w;
       }
       out[i] += k * Vec2(sx, sy);

@@ -30,6 +30,20 @@ class Kernel {
     const double f = x - static_cast<double>(k);
     return table_[k] + f * (table_[k + 1] - table_[k]);
   }
+  // w2 without the support test or the untabulated case, for r2 in [0, r_e^2)
+  // (the lists cut to the support): the hot loops' form, hoisted out of them.
+  // w is null before tabulate().
+  struct Table {
+    const double* w = nullptr;
+    double inv_step = 0;
+    double operator()(double r2) const {
+      const double x = r2 * inv_step;
+      const int k = static_cast<int>(x);
+      const double f = x - static_cast<double>(k);
+      return w[k] + f * (w[k + 1] - w[k]);
+    }
+  };
+  Table table() const { return table_.empty() ? Table{} : Table{table_.data(), inv_step_}; }
 
  private:
   double re_, re2_;

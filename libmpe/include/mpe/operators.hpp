@@ -74,11 +74,13 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   double p_hat = pr[i];
   int count = 0;
   double spx = 0, spy = 0, sex = 0, sey = 0, dxx = 0, dxy = 0, dyy = 0;
+  const Kernel::Table table = c.kernel.table();
   for (int j : c.neighbours.of(i)) {
     if (!carries_pressure(kind[j])) continue;
     const double x = r[j].x() - xi, y = r[j].y() - yi, r2 = x * x + y * y;
-    if (r2 >= re2) continue;
-    const double w_r2 = c.kernel.w2(r2) / r2 * (volume ? volume[j] * inv_l0_2 : 1.0);
+    if (!(r2 < re2)) continue;  // (NaN too: the table needs r2 in [0, r_e^2))
+    const double w = table.w ? table(r2) : c.kernel.w2(r2);
+    const double w_r2 = w / r2 * (volume ? volume[j] * inv_l0_2 : 1.0);
     p_hat = std::min(p_hat, pr[j]);
     ++count;
     const double ex = w_r2 * x, ey = w_r2 * y;

@@ -2,6 +2,7 @@
 // Stabilisation of the explicit scheme (method.md §5, §11): artificial
 // viscosity, particle shifting, and whatever else is worth comparing.
 // A case may combine several; each hooks into the step where it acts.
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <span>
@@ -23,7 +24,7 @@ struct PairViscosity {
   std::array<bool, 4> with{};  // by Kind
   // The pair's term of the sum, before the coefficient, is factor * r_ji:
   // vr = v_ji . r_ji, w_q = w / (r^2 (r^2 + eps)).
-  double factor(double vr, double w_q) const { return vr < 0 || all_pairs ? vr * w_q : 0.0; }
+  double factor(double vr, double w_q) const { return (all_pairs ? vr : std::min(vr, 0.0)) * w_q; }  // no branch
 };
 
 class Stabiliser {
