@@ -66,11 +66,16 @@ TEST_CASE("tabulated kernel matches the exact one", "[kernel]") {
     auto k = make_kernel(name, 3.1 * 0.002);
     const double re = k->re();
     CHECK(k->w2(0.25 * re * re) == Approx(k->w(0.5 * re)));  // before tabulate(): exact
+    CHECK(k->table().w == nullptr);
     k->tabulate();
+    const Kernel::Table table = k->table();
+    REQUIRE(table.w != nullptr);
     for (int i = 0; i <= 1000; ++i) {
       const double r = re * (0.3 + 0.7 * i / 1000.0);
       CHECK(k->w2(r * r) == Approx(k->w(r)).margin(1e-6 * k->w(0.3 * re)));
+      if (r < re) CHECK(table(r * r) == k->w2(r * r));  // the hot loops' form: the same numbers
     }
+    CHECK(table(std::nextafter(re * re, 0.0)) == Approx(0.0).margin(1e-12));  // the last interval's end
     CHECK(k->w2(re * re) == 0.0);
     CHECK(k->w2(2 * re * re) == 0.0);
   }

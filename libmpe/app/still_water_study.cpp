@@ -62,6 +62,10 @@ const std::vector<Variant> variants{
     {"as default, Courant 0.6", {"time.courant=0.6"}},
     {"as default, Wendland C2 kernel", {"kernel.type=wendland"}},
     {"as default, hexagonal lattice", {"scene.lattice=hexagonal"}},
+    {"as default, Wendland C2 kernel + pair repulsion 0.5",
+     {"kernel.type=wendland",
+      "stabiliser=[{type=\"filtered_viscosity\"},{type=\"artificial_viscosity\",alpha=0.02,walls=\"slip\"},"
+      "{type=\"pair_repulsion\",threshold=0.5}]"}},
 };
 
 }  // namespace
