@@ -25,10 +25,7 @@ class Kernel {
   double w2(double r2) const {
     if (r2 >= re2_) return 0.0;
     if (table_.empty()) return w(std::sqrt(r2));
-    const double x = r2 * inv_step_;
-    const std::size_t k = static_cast<std::size_t>(x);
-    const double f = x - static_cast<double>(k);
-    return table_[k] + f * (table_[k + 1] - table_[k]);
+    return table()(r2);
   }
   // w2 without the support test or the untabulated case, for r2 in [0, r_e^2)
   // (the lists cut to the support): the hot loops' form, hoisted out of them.
