@@ -1,7 +1,9 @@
 // mpe_still_water: still water (method.md §11, the accuracy issue's rest
 // state) for each choice of start and stabilisation, as a table: the worst
 // vrms, vmax and |eta| from h over the run. Prints the figures the README quotes:
-//   mpe_still_water [cases/still_water.toml] [--only N]
+//   mpe_still_water [cases/still_water.toml] [--only N] [--set KEY=VALUE ...]
+// (--set is applied after each variant's own overrides, e.g. a body at rest
+// in another case file, or one more change to every variant).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -73,10 +75,13 @@ const std::vector<Variant> variants{
 int main(int argc, char** argv) {
   std::string file = "cases/still_water.toml";
   int only = -1;
+  std::vector<std::string> extra;
   for (int a = 1; a < argc; ++a) {
     std::string arg = argv[a];
     if (arg == "--only" && a + 1 < argc)
       only = std::atoi(argv[++a]);
+    else if (arg == "--set" && a + 1 < argc)
+      extra.push_back(argv[++a]);
     else
       file = arg;
   }
@@ -86,7 +91,9 @@ int main(int argc, char** argv) {
     if (only >= 0 && v != only) continue;
     const Variant& var = variants[v];
     try {
-      const mpe::Case c = mpe::load_case(file, var.overrides);
+      std::vector<std::string> overrides = var.overrides;
+      overrides.insert(overrides.end(), extra.begin(), extra.end());
+      const mpe::Case c = mpe::load_case(file, overrides);
       mpe::Solver s(c);
       const auto gauges = mpe::make_gauges(c, s.gauge_offset());
       const double sgh = std::sqrt(c.g * c.depth), l0 = c.l0;
