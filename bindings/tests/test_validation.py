@@ -98,6 +98,11 @@ def test_paper_gaussian_docs_section_has_table_2(paper_gaussian, out, tmp_path):
     assert "Table 2" in section and f"≤ {studies.MICHELE_TARGET:g} h" in section
     assert section.count("| 4.20 |") == 3  # linear, Table 2, half amplitude
     assert (tmp_path / "docs" / "validation" / "paper_gaussian_profiles.png").stat().st_size > 10_000
+    assert section.split("\n")[2].startswith("*Run at ")  # the commit and date it was run at
+    # A later --only run of other studies keeps this section as it was.
+    (tmp_path / "none").mkdir()
+    again = studies.write_docs(tmp_path / "none", tmp_path / "docs").read_text()
+    assert again.split("## 2. ")[1].split("\n## ")[0] == section
 
 
 def test_lee_leading_crest_travels_at_the_kdv_speed(out):
