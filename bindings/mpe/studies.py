@@ -572,8 +572,8 @@ def copy_figures(run_dir: Path, docs: Path, prefix: str):
 
 
 def _provenance(source) -> str:
-    """The commit a study was run at (with "+ changes" when the tree was
-    dirty) and the date, for its section's stamp."""
+    """The commit a study was run at ("+ uncommitted changes" when tracked
+    files differ from it) and the date, for its section's stamp."""
     def git(*a):
         try:
             return subprocess.run(["git", "-C", str(source), *a], capture_output=True, text=True,
