@@ -307,6 +307,10 @@ STABILISERS = [
     # rest in the artificial viscosity's sum (a bed friction)
     ("as default, artificial viscosity with the walls at rest",
      [_stab(FV + "0.05", AV + '0.02,walls="fixed"')]),
+    # the kernel that reads a crest's shape right (the Lee soliton within
+    # 0.2 % of Laitone), with the repulsion it needs on the Lee case
+    ("as default, Wendland C2 kernel + pair repulsion 0.5",
+     ['kernel.type="wendland"', _stab(FV + "0.05", AV + '0.02,walls="slip"', 'type="pair_repulsion",threshold=0.5')]),
 ]
 STABILISER_TARGETS = {"vrms": 0.002, "vmax": 0.01, "eta": 0.05, "small": 0.05}
 
@@ -376,7 +380,8 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
         if reuse and path.exists():
             r = json.loads(path.read_text())
         else:
-            r = {"still": still_water(_case(source, "still_water", still_over + over), threads=threads)}
+            r = {"still": still_water(_case(source, "still_water", still_over + over), threads=threads),
+                 "rest_body": still_water(_case(source, "rest_semi_ellipse", still_over + over), threads=threads)}
             try:
                 m = _validate(_case(source, "gaussian_small", [f"scene.l0={0.2 / n!r}"] + small_extra + over),
                               out / f"stabiliser_{i}_small", reuse, T=T, threads=threads, progress=progress,
@@ -388,19 +393,22 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
             r["soliton"] = soliton_crest(_case(source, "lee_fr101", lee_over + over), lee_times, threads=threads)
             path.write_text(json.dumps(r, indent=1))
         results[label] = r
-        st, sol = r["still"], r["soliton"]
+        st, sol, rb = r["still"], r["soliton"], r["rest_body"]
         rows.append([label,
                      *(["failed"] * 3 if "failed" in st else
                        [f"{st['vrms']:.4f}", f"{st['vmax']:.4f}", f"{st['eta']:.3f}"]),
+                     *(["failed"] * 2 if "failed" in rb else [f"{rb['vmax']:.4f}", f"{rb['eta']:.3f}"]),
                      "failed" if r["small"] is None else f"{r['small']:.3f}",
                      *(["failed"] * len(lee_times) if isinstance(sol, dict) else
                        [f"{c['crest']:.3f} ({c['ahead'] * 100:.1f} cm)" for c in sol])])
     t = STABILISER_TARGETS
     table = markdown_table(
-        ["stabiliser", "still water: vrms / √(gh)", "vmax / √(gh)", "max abs(η) / l0", f"study 1 max err / A (h/{n})"]
+        ["stabiliser", "still water: vrms / √(gh)", "vmax / √(gh)", "max abs(η) / l0",
+         "at rest over a body: vmax / √(gh)", "max abs(η) / l0", f"study 1 max err / A (h/{n})"]
         + [f"Lee Fr 1.01: crest / h at {tt} s (ahead of the bump)" for tt in lee_times], rows)
     table += (f"\nTargets: still water vrms ≤ {t['vrms']}, vmax ≤ {t['vmax']}, |η| ≤ {t['eta']} l0 "
-              f"(the 0.5 m × 0.04 m tank, 2 s); study 1 ≤ {t['small']} A at h/40 (here h/{n}). The Lee "
+              f"(the 0.5 m × 0.04 m tank, 2 s), the same over a body (`cases/rest_semi_ellipse.toml`: the "
+              "rest tests' semi-ellipse held still at h = 0.03 m, 2 s); study 1 ≤ {t['small']} A at h/40 (here h/{n}). The Lee "
               "columns are the highest crest a few cm ahead of the bump, the wave still forming: what a "
               "stabiliser takes from the soliton over its run is study 3's height change (4.6-5.8 s).\n")
     _plot_stabilisers(results, lee_times, out / "stabilisers.png")
@@ -408,18 +416,20 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
 
 
 def _plot_stabilisers(results, lee_times, path):
-    """Three panels, one bar per stabiliser: still-water vmax, study 1's
-    error, the soliton's height at the last time."""
+    """Four panels, one bar per stabiliser: still-water vmax, |η| at rest
+    over a body, study 1's error, the soliton's height at the last time."""
     from .plot import _figure
 
     labels = list(results)
-    fig = _figure(1100, 120 + 28 * len(labels))
-    axes = fig.subplots(1, 3, sharey=True)
+    fig = _figure(1400, 120 + 28 * len(labels))
+    axes = fig.subplots(1, 4, sharey=True)
     y = np.arange(len(labels))
     nan = float("nan")
     panels = [
         ([r["still"].get("vmax", nan) for r in results.values()], "still water vmax / √(gh)",
          STABILISER_TARGETS["vmax"], True),
+        ([r["rest_body"].get("eta", nan) for r in results.values()], "at rest over a body: max |η| / l0",
+         STABILISER_TARGETS["eta"], True),
         ([r["small"] if r["small"] is not None else nan for r in results.values()], "study 1 max err / A",
          STABILISER_TARGETS["small"], False),
         ([r["soliton"][-1]["crest"] if isinstance(r["soliton"], list) else nan for r in results.values()],

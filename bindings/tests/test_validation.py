@@ -176,7 +176,8 @@ def test_validate_command_refuses_a_case_it_cannot_compare(tmp_path):
 def test_stabilisers_side_by_side(out):
     # Study 6 at the coarse level: the default and the former default
     # (artificial viscosity 0.1 alone, minimum-pressure weight 1) on still
-    # water (0.5 s), study 1 (h/20) and the coarse Lee soliton (l0 = 0.004 m, 1 s).
+    # water and at rest over a body (0.5 s), study 1 (h/20) and the coarse
+    # Lee soliton (l0 = 0.004 m, 1 s).
     results, table = studies.study_stabilisers(SOURCE, out, "coarse", progress=False)
     default, former = results.values()
     for r in (default, former):
@@ -184,6 +185,10 @@ def test_stabilisers_side_by_side(out):
         # full study; 0.5 s here): vrms 0.002, vmax 0.01 sqrt(gh), 0.05 l0.
         assert r["still"]["vrms"] < 0.002 and r["still"]["vmax"] < 0.01 and r["still"]["eta"] < 0.05, r
         assert r["small"] < 0.3  # as study 1's own coarse bound
+        # At rest over the semi-ellipse (0.5 s): measured 0.066 / 0.047 l0,
+        # vmax 0.019 / 0.044 sqrt(gh); over a body the targets are not met
+        # (README, "The rest state"), the bounds are 1.5 times these.
+        assert r["rest_body"]["eta"] < 0.1 and r["rest_body"]["vmax"] < 0.066, r
         # The wave ahead of the bump forms: at l0 = h/10 it is still the bow
         # wave over the bump at 1 s (0.255 h default, 0.282 h alpha = 0.1
         # measured); which stabiliser takes less from the soliton shows only
