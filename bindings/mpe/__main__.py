@@ -81,7 +81,7 @@ def _studies(args) -> int:
     for name, (_, table) in done.items():
         print(f"## {studies.STUDIES[name][0]}\n\n{table}")
     if args.docs:
-        print("written:", studies.write_docs(out, Path(args.docs), source))
+        print("written:", studies.write_docs(out, Path(args.docs), source, studies=list(done)))
     return 0
 
 

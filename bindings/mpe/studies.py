@@ -596,18 +596,19 @@ def _provenance(source) -> str:
     return f"{commit}, {datetime.date.today().isoformat()}"
 
 
-def write_docs(out: Path, docs: Path, source: Path = Path(".")):
+def write_docs(out: Path, docs: Path, source: Path = Path("."), studies=None):
     """docs/validation.md: docs/validation_findings.md (hand-written) first,
     then a section per study in study order. The studies run into `out`
     (their <study>.json and .md) are rendered now, their tables and figures
     (PNG copies) kept under docs/validation/ as <study>.md with the commit
     and date they were run at; a study not in `out` keeps the section an
     earlier run left there. So `--only` regenerates its studies' sections
-    and leaves the others as they were."""
+    and leaves the others as they were. `studies`: render only these (the
+    ones just run), not every study an earlier run left in `out`."""
     out, docs = Path(out), Path(docs)
     done = {name: (json.loads((out / f"{name}.json").read_text()),
                    (out / f"{name}.md").read_text().split("\n", 2)[2])
-            for name in STUDIES if (out / f"{name}.json").exists()}
+            for name in STUDIES if (out / f"{name}.json").exists() and (studies is None or name in studies)}
     (docs / "validation").mkdir(parents=True, exist_ok=True)
     run_dirs = {
         # the convergence plot, then the finest two resolutions' profiles
