@@ -99,10 +99,12 @@ def test_paper_gaussian_docs_section_has_table_2(paper_gaussian, out, tmp_path):
     assert section.count("| 4.20 |") == 3  # linear, Table 2, half amplitude
     assert (tmp_path / "docs" / "validation" / "paper_gaussian_profiles.png").stat().st_size > 10_000
     assert section.split("\n")[2].startswith("*Run at ")  # the commit and date it was run at
-    # A later --only run of other studies keeps this section as it was.
-    (tmp_path / "none").mkdir()
-    again = studies.write_docs(tmp_path / "none", tmp_path / "docs").read_text()
-    assert again.split("## 2. ")[1].split("\n## ")[0] == section
+    # A later --only run of other studies keeps this section as it was, even
+    # with this study's results still in `out` (only the studies just run are rendered).
+    kept = tmp_path / "docs" / "validation" / "paper_gaussian.md"
+    kept.write_text(kept.read_text() + "\nmarker of the earlier run\n")
+    again = studies.write_docs(out, tmp_path / "docs", studies=[]).read_text()
+    assert again.split("## 2. ")[1].split("\n## ")[0].strip() == section.strip() + "\n\nmarker of the earlier run"
 
 
 def test_lee_leading_crest_travels_at_the_kdv_speed(out):
