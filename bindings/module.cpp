@@ -109,8 +109,9 @@ py::array view(const std::vector<Vec2>& v, py::handle owner) {
 // The solver with the case's gauges, referenced and sampled as the runner
 // does it, so a scripted run records the series gauges.csv would hold.
 struct Simulation {
+  // Ctrl-C while the scene relaxes raises KeyboardInterrupt from the constructor.
   explicit Simulation(const Case& c)
-      : solver(c), gauges(make_gauges(c, solver.gauge_offset())), cadence{c.gauge_interval} {
+      : solver(c, [](double, double) { return check_signals(), true; }), gauges(make_gauges(c, solver.gauge_offset())), cadence{c.gauge_interval} {
     sample();
   }
   void step() {
@@ -412,11 +413,17 @@ PYBIND11_MODULE(_core, m) {
               return;
             }
             if (progress)
-              progress(py::dict("time"_a = p.time, "t_end"_a = p.t_end, "step"_a = p.step,
+              progress(py::dict("relaxing"_a = p.relaxing, "time"_a = p.time, "t_end"_a = p.t_end, "step"_a = p.step,
                                 "particle_steps_per_second"_a = p.particle_steps_per_second,
                                 "eta_seconds"_a = p.eta_seconds));
           };
-          const RunSummary r = run_case(c, o);
+          RunSummary r;
+          try {
+            r = run_case(c, o);
+          } catch (const Stopped&) {
+            if (interrupted) throw *interrupted;  // KeyboardInterrupt while relaxing: nothing written
+            throw;
+          }
           if (interrupted) throw *interrupted;  // KeyboardInterrupt, after a clean stop
           return py::dict("steps"_a = r.steps, "dt"_a = r.dt, "t_end"_a = r.t_end,
                           "wall_seconds"_a = r.wall_seconds,

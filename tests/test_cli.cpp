@@ -1,5 +1,6 @@
 // The command line contract: exit statuses, the files of a run, run.json keys.
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -31,7 +32,8 @@ TEST_CASE("mpe run writes the series, gauges and run.json", "[cli]") {
   const std::string demo = MPE_SOURCE_DIR "/cases/demo.toml";
   REQUIRE(run("run " + demo + " --out " + out.string() +
               " --set time.end=0.004 --set time.output_interval=0.002 --set scene.tank.length=0.3"
-              " --set body.0.x_center=0.1 --set gauge.0.x=0.15 --set gauge.1.x=0.2 --threads 1") == 0);
+              " --set body.0.x_center=0.1 --set gauge.0.x=0.15 --set gauge.1.x=0.2 --threads 1"
+              " --set scene.settle_time=0.13") == 0);
   CHECK(fs::exists(out / "particles.pvd"));
   CHECK(fs::exists(out / "particles_000000.vtp"));
   CHECK(fs::exists(out / "particles_000002.vtp"));
@@ -59,6 +61,23 @@ TEST_CASE("mpe exits 2 on a bad case or argument, before writing anything", "[cl
   CHECK(run("frobnicate") == 2);
   CHECK_FALSE(fs::exists(out));
   CHECK(run("--version") == 0);
+}
+
+// The demo relaxes for 20 sqrt(h / g) (over a minute on one thread) before
+// t = 0: a Ctrl-C then stops it within a few dozen steps, with status 130,
+// and nothing is written.
+TEST_CASE("mpe run stops on SIGINT while the scene relaxes, writing nothing", "[cli]") {
+  const fs::path out = fs::temp_directory_path() / "mpe_test_cli_relax";
+  fs::remove_all(out);
+  const std::string demo = MPE_SOURCE_DIR "/cases/demo.toml";
+  const auto start = std::chrono::steady_clock::now();
+  const int status = std::system(("timeout --preserve-status -s INT 3 " + mpe + " run " + demo + " --out " +
+                                  out.string() + " --threads 1 >/dev/null 2>&1").c_str());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(seconds < 20);
+  CHECK_FALSE(fs::exists(out));
 }
 
 TEST_CASE("mpe bench runs and prints its figures, and bad arguments exit 2", "[cli][bench]") {

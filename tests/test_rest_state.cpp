@@ -136,16 +136,19 @@ TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
   }
 }
 
-// Over a body the fill leaves the rows of neighbouring columns out of line,
-// and that disorder keeps moving: these bounds are about 1.5 times what was
-// measured (the README's rest-state section), above the flat tank's targets.
+// Over a rigid body the fill's rows change count from column to column; the
+// dislocation rings gravity modes that the default relaxation over a rigid
+// body (20 sqrt(h / g), damped at sqrt(h / g)) rings down before t = 0, so
+// the water meets the flat tank's targets (measured: |eta| 0.031 / 0.045 l0,
+// vrms 0.0006 / 0.0005, vmax 0.0039 / 0.0021 sqrt(gh), bed 0.91 / 0.60 %;
+// 0.068 / 0.068 l0 and vmax 0.0197 / 0.0109 after the acoustic relaxation).
 TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) {
     const Rest r = hold("ellipse", depth);
-    CHECK(r.eta <= 0.095);   // measured 0.068 / 0.068 l0 (0.064 / 0.058 by the former gauge rule)
-    CHECK(r.vrms <= 0.004);  // 0.0027 / 0.0021
-    CHECK(r.vmax <= 0.028);  // 0.0197 / 0.0109
-    CHECK(r.bed <= 0.015);
+    CHECK(r.eta <= 0.05);
+    CHECK(r.vrms <= 0.002);
+    CHECK(r.vmax <= 0.01);
+    CHECK(r.bed <= 0.01);
   }
 }
 
@@ -159,17 +162,15 @@ TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics]
   }
 }
 
-// Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 10
-// minutes on one core): the same scenes relaxed for 20 sqrt(h / g), damped at sqrt(h / g),
-// which rings down the gravity modes a body's dislocation excites, meet
-// every target (measured: |eta| 0.004-0.033 l0, vrms <= 0.0007, vmax <= 0.0047
-// sqrt(gh), bed pressure 0.41-0.85 %; with the paper's minimum pressure,
-// lambda = 1, 0.006-0.046 l0, vrms <= 0.0020, vmax <= 0.0074, bed up to
-// 1.07 %). It is not the
-// default: relaxed as long, study 1's waves lose accuracy (README, "The
-// rest state").
-TEST_CASE("long relaxation: every scene at rest within the targets", "[.][rest_long]") {
-  for (const char* scene : {"flat", "ellipse", "gauss"})
+// Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 5
+// minutes on one core): the flat tank and the deforming Gaussian relaxed as
+// long as a rigid body's scene is by default (20 sqrt(h / g), damped at
+// sqrt(h / g)) meet every target (measured: |eta| 0.004-0.033 l0, vrms <=
+// 0.0007, vmax <= 0.0047 sqrt(gh), bed pressure 0.41-0.85 %). It is not
+// their default: relaxed as long, study 1's waves over the deforming bed
+// lose accuracy (README, "The rest state").
+TEST_CASE("long relaxation: the flat tank and the Gaussian at rest within the targets", "[.][rest_long]") {
+  for (const char* scene : {"flat", "gauss"})
     for (double depth : {0.03, 0.05}) {
       const Rest r = hold(scene, depth, true);
       CHECK(r.eta <= 0.05);

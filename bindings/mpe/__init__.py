@@ -32,9 +32,12 @@ def run(case, out, threads=0, progress=None):
 
     progress: None shows a bar on a terminal or in Jupyter (nothing when
     output is redirected); True always shows it, False never; a callable gets
-    a dict (time, t_end, step, particle_steps_per_second, eta_seconds) about
-    once a second. Ctrl-C stops the run after the current step, keeps what was
-    written (run.json says "stopped") and raises KeyboardInterrupt.
+    a dict (relaxing, time, t_end, step, particle_steps_per_second,
+    eta_seconds) about once a second; while the scene relaxes before t = 0,
+    relaxing is True and time / t_end are the relaxation's. Ctrl-C stops the
+    run after the current step, keeps what was written (run.json says
+    "stopped") and raises KeyboardInterrupt; during the relaxation, before
+    anything is written, it raises KeyboardInterrupt at once.
     """
     bar = None
     if callable(progress):

@@ -25,6 +25,9 @@ def format_progress(p: dict, width: int = 30) -> str:
     filled = int(frac * width)
     bar = "#" * filled + "-" * (width - filled)
     rate = p.get("particle_steps_per_second", 0.0)
+    if p.get("relaxing"):
+        return (f"[{bar}] {100 * frac:5.1f}%  relaxing before t = 0: {p['time']:.4g}/{t_end:.4g} s  "
+                f"left {_clock(p.get('eta_seconds', 0.0))}")
     return (f"[{bar}] {100 * frac:5.1f}%  t = {p['time']:.4g}/{t_end:.4g} s  "
             f"step {p['step']}  {rate / 1e6:.2f} M particle-steps/s  "
             f"left {_clock(p.get('eta_seconds', 0.0))}")

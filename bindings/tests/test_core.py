@@ -201,7 +201,7 @@ def test_ctrl_c_stops_a_run_cleanly_and_keeps_the_series(tmp_path):
     script = (
         "import signal, sys, mpe\n"
         "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
-        f"c = mpe.load_case({str(SOURCE / 'cases' / 'demo.toml')!r}, ['time.end=20'])\n"
+        f"c = mpe.load_case({str(SOURCE / 'cases' / 'demo.toml')!r}, ['time.end=20', 'scene.settle_time=0.13'])\n"
         "try:\n"
         f"    mpe.run(c, {str(out)!r}, threads=1)\n"
         "except KeyboardInterrupt:\n"
@@ -222,3 +222,36 @@ def test_ctrl_c_stops_a_run_cleanly_and_keeps_the_series(tmp_path):
     for i in range(len(run)):
         assert run.frame(i).n_points == record["particles"]["total"]
     assert len(run.gauges) >= len(run) and np.all(np.diff(run.gauges.t) > 0)
+
+
+def test_ctrl_c_while_the_scene_relaxes_stops_at_once_and_writes_nothing(tmp_path):
+    # The demo relaxes for 20 sqrt(h / g) before t = 0 (over a minute on one
+    # thread); a Ctrl-C then raises KeyboardInterrupt within a few dozen steps,
+    # from mpe.run and from Simulation alike, and no output directory is made.
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    for call in ("mpe.run(c, out, threads=1)", "mpe.Simulation(c)"):
+        out = tmp_path / "run"
+        script = (
+            "import signal, sys, mpe\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+            f"c = mpe.load_case({str(SOURCE / 'cases' / 'demo.toml')!r})\n"
+            f"out = {str(out)!r}\n"
+            "print('ready', flush=True)\n"
+            "try:\n"
+            f"    {call}\n"
+            "except KeyboardInterrupt:\n"
+            "    sys.exit(42)\n"
+        )
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        proc = subprocess.Popen([sys.executable, "-c", script], env=env, stdout=subprocess.PIPE, text=True)
+        assert proc.stdout.readline().strip() == "ready"
+        time.sleep(3)
+        sent = time.time()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=30) == 42, call
+        assert time.time() - sent < 15
+        assert not out.exists()

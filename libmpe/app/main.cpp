@@ -169,9 +169,12 @@ int run(const Args& a) {
   auto last_plain = std::chrono::steady_clock::now();
   options.progress = [&](const mpe::Progress& p) {
     char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "t = %.3f/%.3f s  step %ld  %.1e particle-steps/s  ETA %s", p.time, p.t_end,
-                  p.step, p.particle_steps_per_second, format_seconds(p.eta_seconds).c_str());
+    if (p.relaxing)
+      std::snprintf(buf, sizeof buf, "relaxing before t = 0: %.3f/%.3f s  ETA %s", p.time, p.t_end,
+                    format_seconds(p.eta_seconds).c_str());
+    else
+      std::snprintf(buf, sizeof buf, "t = %.3f/%.3f s  step %ld  %.1e particle-steps/s  ETA %s", p.time,
+                    p.t_end, p.step, p.particle_steps_per_second, format_seconds(p.eta_seconds).c_str());
     if (tty) {
       // \r plus trailing blanks: one line rewritten in place, no leftovers.
       std::fprintf(stderr, "\r %-76s", buf);
@@ -195,6 +198,10 @@ int run(const Args& a) {
   mpe::RunSummary s;
   try {
     s = mpe::run_case(c, options);
+  } catch (const mpe::Stopped& e) {
+    close_line();
+    std::fprintf(stderr, "mpe: %s: %s; nothing written\n", c.name.c_str(), e.what());
+    return 130;
   } catch (...) {
     close_line();
     throw;

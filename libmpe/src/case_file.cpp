@@ -19,8 +19,10 @@
 //   re_over_l0 = 3.1              # r_e / l0, [2, 5]
 //   lattice = "staggered"         # "staggered" | "square" | "hexagonal"
 //   start = "hydrostatic"         # "hydrostatic" | "lattice"
-//   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 10 h / c
-//   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": 0.3 h / c
+//   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 10 h / c,
+//                                 #   20 sqrt(h / g) if a body is rigid
+//   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": 0.3 h / c,
+//                                 #   sqrt(h / g) if a body is rigid
 //
 //   [scene.tank]                  # optional: bed, two end walls and the water
 //   x0 = 0.0                      # m, [-1e4, 1e4], default 0

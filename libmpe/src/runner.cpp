@@ -227,7 +227,7 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   // kept alongside (dt_requested = 0 means chosen from the Courant limits).
   j.field("dt", s.dt()).field("dt_requested", c.dt).field("dt_limit", s.dt_limit());
   j.field("courant", c.courant).field("skin_over_l0", c.skin_over_l0);
-  j.field("start", c.start).field("settle_time", c.settle_time);
+  j.field("start", c.start).field("settle_time", s.settle_time()).field("settle_damping", s.settle_damping());
   j.field("t_end", s.time()).field("t_end_requested", c.t_end);
   j.field("output_interval", c.output_interval).field("gauge_interval", c.gauge_interval);
   j.key("fields").begin_array();
@@ -287,8 +287,23 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
   if (options.threads > 0) omp_set_num_threads(options.threads);
   const int threads = omp_get_max_threads();
 
-  // Throws CaseError on bad input before anything is written.
-  Solver solver(c);
+  // Throws CaseError on bad input, or Stopped if asked to stop while the
+  // scene relaxes, before anything is written.
+  auto relax_start = clock::now(), last_relax_report = relax_start;
+  Solver solver(c, [&](double relaxed, double duration) {
+    const auto now = clock::now();
+    if (options.progress && now - last_relax_report >= std::chrono::seconds(1)) {
+      last_relax_report = now;
+      const double wall = std::chrono::duration<double>(now - relax_start).count();
+      Progress pr;
+      pr.relaxing = true;
+      pr.time = relaxed;
+      pr.t_end = duration;
+      pr.eta_seconds = relaxed > 0 ? wall * (duration - relaxed) / relaxed : 0.0;
+      options.progress(pr);
+    }
+    return !(options.stop && options.stop->load());
+  });
   const Particles& p = solver.particles();
 
   const std::vector<WaveGauge> gauges = make_gauges(c, solver.gauge_offset());

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 
 #include "mpe/bed_shape.hpp"
+#include "mpe/error.hpp"
 #include "mpe/gauge.hpp"
 #include "mpe/operators.hpp"
 #include "mpe/seabed_motion.hpp"
@@ -348,10 +350,15 @@ double Solver::row_compression(double ratio) const {
 // lattice sums are one-sided) die out in a few periods without ringing;
 // then the clock is reset and the velocities zeroed. (A longer relaxation,
 // damped for the gravity modes, is README's "longer relaxation".)
-void Solver::settle(double duration, double tau) {
+void Solver::settle(double duration, double tau, const RelaxationPoll& poll) {
   const double keep = std::exp(-dt_ / tau);
   damping_ = true;
   while (time_ < duration) {
+    if (poll && steps_ % 32 == 0 && !poll(time_, duration)) {
+      char at[96];
+      std::snprintf(at, sizeof at, " (%.3g of %.3g s relaxed)", time_, duration);
+      throw Stopped(std::string("stopped during the relaxation before t = 0") + at);
+    }
     step();
     for (std::size_t i = 0; i < particles_.size(); ++i)
       if (particles_.kind[i] == Kind::fluid) particles_.velocity[i] *= keep;
@@ -405,7 +412,7 @@ std::pair<double, double> Solver::surface_calibration(const Solver& s) {
     std::lock_guard<std::mutex> lock(mutex);
     if (auto it = cache.find(key); it != cache.end()) return {it->second.first * l0, it->second.second * l0};
   }
-  Solver probe(cal, true);
+  Solver probe(cal, true, {});
   auto surface = [&] {  // over the middle third, as a gauge reads it at rest: the top row + V / 2 l0
     double sum = 0;
     int count = 0;

@@ -26,9 +26,9 @@ std::string fmt(double x) { return to_string(Params::Value(x)); }
 
 Solver::~Solver() = default;
 
-Solver::Solver(const Case& c) : Solver(c, false) {}
+Solver::Solver(const Case& c, const RelaxationPoll& poll) : Solver(c, false, poll) {}
 
-Solver::Solver(const Case& c, bool calibrating) : case_(c) {
+Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : case_(c) {
   if (!(c.l0 > 0)) throw CaseError("'scene.l0' must be > 0");
   if (!(c.depth > 0)) throw CaseError("'scene.depth' must be > 0");
   if (c.fluid.empty()) throw CaseError("the scene has no fluid region ('scene.fluid' or 'scene.tank')");
@@ -100,7 +100,19 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
   lattice_ = lattice_constants(*kernel_, c.l0, packing_from_name(c.lattice));
   kernel_->tabulate();
   radius_ = context_.re + c.skin_over_l0 * c.l0;
-  settle_time_ = c.settle_time >= 0 ? c.settle_time : 10 * c.depth / context_.sound_speed;
+  // The relaxation's defaults. Without a rigid body: 10 h / c damped at
+  // 0.3 h / c, the acoustic relaxation (the fill's imbalances at the bed,
+  // walls and top rows die in a few acoustic periods). Over a rigid body the
+  // fill's rows change count from column to column, and that dislocation
+  // rings gravity modes the acoustic relaxation leaves behind (0.07 l0 at
+  // the rest test's semi-ellipse): 20 sqrt(h / g) damped at sqrt(h / g),
+  // critical for a gravity mode 13 h long. Not over a deforming bed: relaxed
+  // as long, its displaced bed particles gather water over the bump and
+  // study 1's waves lose accuracy (README, "The rest state").
+  const bool rigid = std::any_of(c.bodies.begin(), c.bodies.end(), [](const BodySpec& b) { return b.mode == "rigid"; });
+  const double gravity_time = std::sqrt(c.depth / c.g);
+  settle_time_ = c.settle_time >= 0 ? c.settle_time : rigid ? 20 * gravity_time : 10 * c.depth / context_.sound_speed;
+  settle_damping_ = c.settle_damping > 0 ? c.settle_damping : rigid ? gravity_time : 0.3 * c.depth / context_.sound_speed;
   if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating)
     std::tie(surface_offset_, gauge_offset_) = surface_calibration(*this);
 
@@ -147,7 +159,7 @@ Solver::Solver(const Case& c, bool calibrating) : case_(c) {
             density_from_pressure(particles_.pressure[i], case_.rho, context_.sound_speed, case_.gamma);
   }
   if (settle_time_ > 0)
-    settle(settle_time_, c.settle_damping > 0 ? c.settle_damping : 0.3 * c.depth / context_.sound_speed);
+    settle(settle_time_, settle_damping_, poll);
   // The state at t = 0: number density, pressure and surface flags of the start.
   r_star_ = particles_.position;
   update_neighbours(particles_.position);

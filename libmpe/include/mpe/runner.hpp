@@ -9,6 +9,9 @@
 namespace mpe {
 
 struct Progress {
+  // relaxing: the relaxation before t = 0 (time and t_end are its seconds
+  // relaxed and its length); otherwise the run.
+  bool relaxing = false;
   double time = 0, t_end = 0;
   long step = 0;
   double particle_steps_per_second = 0;
@@ -19,7 +22,9 @@ struct RunOptions {
   std::filesystem::path out_dir = "out";
   int threads = 0;  // 0: OpenMP default
   std::function<void(const Progress&)> progress;  // called about once a second
-  const std::atomic<bool>* stop = nullptr;        // set to stop cleanly after a step
+  // Set to stop cleanly after a step. During the relaxation before t = 0,
+  // run_case throws Stopped instead: nothing has been written yet.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct RunSummary {

@@ -1,5 +1,6 @@
 #pragma once
 // The MPE time step (method.md §7) on a scene built from a Case.
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -29,11 +30,16 @@ struct PhaseSeconds {
   double total() const { return neighbours + bodies + viscosity + density_surface + pressure_gradient; }
 };
 
+// Called every few dozen steps of the relaxation before t = 0 with the
+// seconds relaxed so far and the relaxation's length (s); returning false
+// stops it (the constructor throws Stopped).
+using RelaxationPoll = std::function<bool(double relaxed, double duration)>;
+
 class Solver {
  public:
-  // Builds the scene and the plug-ins; throws CaseError on bad input, before
-  // anything runs.
-  explicit Solver(const Case& c);
+  // Builds the scene and the plug-ins and relaxes the scene (see settle());
+  // throws CaseError on bad input, before anything runs.
+  explicit Solver(const Case& c, const RelaxationPoll& poll = {});
   ~Solver();
 
   // One predictor-corrector step of size dt(). Throws RunError if the state
@@ -62,8 +68,10 @@ class Solver {
   // The time-step limits of method.md §7 for this case (s): the smallest of
   // l0 / c, 0.25 l0 / v_c and 1e-3.
   double dt_limit() const { return dt_limit_; }
-  // Seconds of relaxation before t = 0 (scene.settle_time resolved).
+  // Seconds of relaxation before t = 0 and its damping time (s):
+  // scene.settle_time and scene.settle_damping resolved.
   double settle_time() const { return settle_time_; }
+  double settle_damping() const { return settle_damping_; }
   // What the fill added to each column's top so that the relaxed surface is
   // at the fluid regions' top (m); 0 for the lattice start.
   double surface_offset() const { return surface_offset_; }
@@ -77,7 +85,7 @@ class Solver {
   void place_fluid(std::span<const Vec2> r, std::span<const Vec2> v);
 
  private:
-  Solver(const Case& c, bool calibrating);
+  Solver(const Case& c, bool calibrating, const RelaxationPoll& poll);
   static std::pair<double, double> surface_calibration(const Solver& s);  // {surface_offset, gauge_offset}
   void build_scene();
   struct Cell {
@@ -86,7 +94,7 @@ class Solver {
   };
   void fill_column(double y_base, double y_lo, double y_hi, double min_volume, std::vector<Cell>& cells) const;
   double row_compression(double ratio) const;
-  void settle(double duration, double tau);
+  void settle(double duration, double tau, const RelaxationPoll& poll = {});
   void update_neighbours(std::span<const Vec2> positions);
   bool refresh_lists(std::span<const Vec2> positions);
   void set_up_body_frames();
@@ -153,7 +161,7 @@ class Solver {
   mutable std::vector<std::pair<double, double>> compression_table_;  // (n / n0, s) of row_compression
   double radius_ = 0;  // list radius r_e + skin
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
-  double settle_time_ = 0, surface_offset_ = 0, gauge_offset_ = 0;
+  double settle_time_ = 0, settle_damping_ = 0, surface_offset_ = 0, gauge_offset_ = 0;
   long steps_ = 0, builds_ = 0, refreshes_ = 0, body_listings_ = 0;
   bool lists_stale_ = false;  // place_fluid moved particles: rebuild at the next step
   PhaseSeconds phases_;
