@@ -176,6 +176,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("start", &Case::start)
       .def_readwrite("settle_time", &Case::settle_time)
       .def_readwrite("settle_damping", &Case::settle_damping)
+      .def_readwrite("settle_cache", &Case::settle_cache)
       .def_readwrite("t_end", &Case::t_end)
       .def_readwrite("output_interval", &Case::output_interval)
       .def_readwrite("gauge_interval", &Case::gauge_interval)
@@ -279,6 +280,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("steps", [](const Simulation& s) { return s.solver.steps(); })
       .def_property_readonly("dt", [](const Simulation& s) { return s.solver.dt(); })
       .def_property_readonly("dt_limit", [](const Simulation& s) { return s.solver.dt_limit(); })
+      .def_property_readonly("relaxed_from_cache", [](const Simulation& s) { return s.solver.relaxed_from_cache(); },
+                             "Whether the relaxed state before t = 0 was read from the cache (scene.settle_cache).")
       .def_property_readonly("sound_speed", [](const Simulation& s) { return s.solver.context().sound_speed; })
       .def_property_readonly("profile", [](const Simulation& s) {
              const PhaseSeconds& ph = s.solver.phase_seconds();

@@ -3,9 +3,22 @@ file(GLOB MPE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c
 file(GLOB_RECURSE MPE_PLUGIN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/plugins/*.cpp)
 mpe_generate_plugin_list(${CMAKE_CURRENT_BINARY_DIR}/builtin_plugins.cpp ${MPE_PLUGIN_SOURCES})
 
+# The sources' fingerprint, the key of the relaxed states a build caches
+# (regenerated whenever a source of the library changes).
+file(GLOB_RECURSE MPE_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/plugins/*.cpp ${PROJECT_SOURCE_DIR}/plugins/*.hpp)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" MPE_BUILD_TYPE_UPPER)
+set(MPE_SOURCE_ID_EXTRA "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${MPE_BUILD_TYPE_UPPER}} native=${MPE_NATIVE}")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/source_id.cpp
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/source_id.cpp
+          "-DEXTRA=${MPE_SOURCE_ID_EXTRA}" -P ${PROJECT_SOURCE_DIR}/cmake/source_id.cmake
+  DEPENDS ${MPE_ALL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/source_id.cmake
+  COMMENT "Fingerprinting libmpe's sources" VERBATIM)
+
 # The library target is libmpe (file libmpe.a); the executable target is mpe.
 add_library(libmpe STATIC ${MPE_CORE_SOURCES} ${MPE_PLUGIN_SOURCES}
-            ${CMAKE_CURRENT_BINARY_DIR}/builtin_plugins.cpp)
+            ${CMAKE_CURRENT_BINARY_DIR}/builtin_plugins.cpp ${CMAKE_CURRENT_BINARY_DIR}/source_id.cpp)
 add_library(mpe::mpe ALIAS libmpe)
 set_target_properties(libmpe PROPERTIES OUTPUT_NAME mpe EXPORT_NAME mpe)
 target_include_directories(libmpe PUBLIC

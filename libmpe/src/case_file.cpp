@@ -23,6 +23,8 @@
 //                                 #   20 sqrt(h / g) if a body is rigid
 //   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": 0.3 h / c,
 //                                 #   sqrt(h / g) if a body is rigid
+//   settle_cache = true           # read the relaxed state back from the cache when the
+//                                 #   same scene was relaxed before (MPE_CACHE_DIR)
 //
 //   [scene.tank]                  # optional: bed, two end walls and the water
 //   x0 = 0.0                      # m, [-1e4, 1e4], default 0
@@ -273,7 +275,7 @@ void read_physics(const toml::table& t, Case& c) {
 
 void read_scene(const toml::table& t, Case& c) {
   Params p = fixed_section(t, "scene",
-                           {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time", "settle_damping"},
+                           {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time", "settle_damping", "settle_cache"},
                            {"tank", "fluid", "wall"});
   c.depth = ranged(p, "depth", std::nullopt, 0, kBig, true, false);
   // At least four particles over the depth, or there is no interior at all.
@@ -290,6 +292,7 @@ void read_scene(const toml::table& t, Case& c) {
   if (!automatic("settle_time")) c.settle_time = p.number("settle_time", c.settle_time, 0, 100);
   if (!automatic("settle_damping") && p.has("settle_damping"))
     c.settle_damping = ranged(p, "settle_damping", std::nullopt, 0, 100, true, false);
+  c.settle_cache = p.flag("settle_cache", c.settle_cache);
   p.check_all_used();
 
   const toml::table& tank = sub_table(t, "scene", "tank");

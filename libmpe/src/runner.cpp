@@ -228,6 +228,7 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   j.field("dt", s.dt()).field("dt_requested", c.dt).field("dt_limit", s.dt_limit());
   j.field("courant", c.courant).field("skin_over_l0", c.skin_over_l0);
   j.field("start", c.start).field("settle_time", s.settle_time()).field("settle_damping", s.settle_damping());
+  j.field("settle_cache", c.settle_cache).field("relaxed_from_cache", s.relaxed_from_cache());
   j.field("t_end", s.time()).field("t_end_requested", c.t_end);
   j.field("output_interval", c.output_interval).field("gauge_interval", c.gauge_interval);
   j.key("fields").begin_array();

@@ -158,9 +158,11 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
             lattice_.n0 / case_.rho *
             density_from_pressure(particles_.pressure[i], case_.rho, context_.sound_speed, case_.gamma);
   }
-  if (settle_time_ > 0)
-    settle(settle_time_, settle_damping_, poll);
-  // The state at t = 0: number density, pressure and surface flags of the start.
+  if (settle_time_ > 0) relax(poll);
+  // The state at t = 0: lists built afresh, number density, pressure and
+  // surface flags of the start (the same whether relaxed now or read back).
+  builds_ = refreshes_ = body_listings_ = 0;  // a run's counts start with the run
+  neighbours_.capacity = 0;                     // and its lists' capacity (grown as needed)
   r_star_ = particles_.position;
   update_neighbours(particles_.position);
   pressure_at_predicted(false);

@@ -104,6 +104,11 @@ struct Case {
   // Damping time of the relaxation (s); < 0: 0.3 h / c (critical for the
   // water column's slowest acoustic mode).
   double settle_damping = -1;
+  // Keep the relaxed state in the cache directory (MPE_CACHE_DIR, else
+  // ~/.cache/mpe) and read it back when the same scene, numerics and library
+  // relax again (see relaxation_cache.cpp for the key; a field that changes
+  // the relaxation must be in it). The same numbers either way.
+  bool settle_cache = true;
 
   // time and output
   double t_end = 1.0;              // s

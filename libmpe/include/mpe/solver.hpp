@@ -1,5 +1,6 @@
 #pragma once
 // The MPE time step (method.md §7) on a scene built from a Case.
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <utility>
@@ -72,6 +73,8 @@ class Solver {
   // scene.settle_time and scene.settle_damping resolved.
   double settle_time() const { return settle_time_; }
   double settle_damping() const { return settle_damping_; }
+  // Whether the relaxed state was read from the cache (scene.settle_cache).
+  bool relaxed_from_cache() const { return relaxed_from_cache_; }
   // What the fill added to each column's top so that the relaxed surface is
   // at the fluid regions' top (m); 0 for the lattice start.
   double surface_offset() const { return surface_offset_; }
@@ -95,6 +98,10 @@ class Solver {
   void fill_column(double y_base, double y_lo, double y_hi, double min_volume, std::vector<Cell>& cells) const;
   double row_compression(double ratio) const;
   void settle(double duration, double tau, const RelaxationPoll& poll = {});
+  void relax(const RelaxationPoll& poll);  // settle(), or its cached result (relaxation_cache.cpp)
+  std::filesystem::path relaxation_file() const;
+  bool load_relaxed(const std::filesystem::path& file);
+  void save_relaxed(const std::filesystem::path& file);
   void update_neighbours(std::span<const Vec2> positions);
   bool refresh_lists(std::span<const Vec2> positions);
   void set_up_body_frames();
@@ -166,6 +173,7 @@ class Solver {
   bool lists_stale_ = false;  // place_fluid moved particles: rebuild at the next step
   PhaseSeconds phases_;
   bool damping_ = false;  // settling phase
+  bool relaxed_from_cache_ = false;
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any
   const Stabiliser* fused_ = nullptr;    // the one whose pair viscosity the predictor's pass adds
   std::optional<PairViscosity> pair_viscosity_;
