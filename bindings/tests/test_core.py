@@ -190,6 +190,30 @@ def test_run_writes_the_output_and_reports_progress(tmp_path):
         assert (tmp_path / "run" / f).exists()
 
 
+def test_a_relaxed_scene_is_read_back_from_the_cache_with_the_same_numbers(tmp_path, monkeypatch):
+    # Over a rigid body the relaxation is 20 sqrt(h / g); the second run,
+    # another bed speed (below sqrt(g h)), reads it back and, bit for bit,
+    # gives what a run relaxed afresh gives.
+    import json
+
+    monkeypatch.setenv("MPE_CACHE_DIR", str(tmp_path / "cache"))
+
+    def case(speed, cache=True):
+        c = small_tank(length=0.3)
+        c.add_body(0.15, "semi_ellipse", {"length": 0.06, "height": 0.016}, "instantaneous", {"speed": speed})
+        c.settle_time, c.settle_cache, c.t_end = 0.05, cache, 0.01
+        c.add_gauge("g", 0.25)
+        return c
+
+    runs = {}
+    for name, c in [("first", case(0.2)), ("again", case(0.25)), ("uncached", case(0.25, cache=False))]:
+        mpe.run(c, str(tmp_path / name), threads=1, progress=False)
+        runs[name] = json.loads((tmp_path / name / "run.json").read_text())["relaxed_from_cache"]
+    assert runs == {"first": False, "again": True, "uncached": False}
+    assert mpe.Simulation(case(0.2)).relaxed_from_cache
+    assert (tmp_path / "again" / "gauges.csv").read_bytes() == (tmp_path / "uncached" / "gauges.csv").read_bytes()
+
+
 def test_ctrl_c_stops_a_run_cleanly_and_keeps_the_series(tmp_path):
     import json
     import signal
