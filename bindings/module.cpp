@@ -111,7 +111,9 @@ py::array view(const std::vector<Vec2>& v, py::handle owner) {
 struct Simulation {
   // Ctrl-C while the scene relaxes raises KeyboardInterrupt from the constructor.
   explicit Simulation(const Case& c)
-      : solver(c, [](double, double) { return check_signals(), true; }), gauges(make_gauges(c, solver.gauge_offset())), cadence{c.gauge_interval} {
+      : solver(c, [](double, double) { return check_signals(), true; }),
+        gauges(make_gauges(c, solver.gauge_offset())),
+        cadence{c.gauge_interval} {
     sample();
   }
   void step() {

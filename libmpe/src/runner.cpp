@@ -290,7 +290,8 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
 
   // Throws CaseError on bad input, or Stopped if asked to stop while the
   // scene relaxes, before anything is written.
-  auto relax_start = clock::now(), last_relax_report = relax_start;
+  const auto relax_start = clock::now();
+  auto last_relax_report = relax_start;
   Solver solver(c, [&](double relaxed, double duration) {
     const auto now = clock::now();
     if (options.progress && now - last_relax_report >= std::chrono::seconds(1)) {
