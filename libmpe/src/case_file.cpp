@@ -275,7 +275,8 @@ void read_physics(const toml::table& t, Case& c) {
 
 void read_scene(const toml::table& t, Case& c) {
   Params p = fixed_section(t, "scene",
-                           {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time", "settle_damping", "settle_cache"},
+                           {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time", "settle_damping",
+                            "settle_cache"},
                            {"tank", "fluid", "wall"});
   c.depth = ranged(p, "depth", std::nullopt, 0, kBig, true, false);
   // At least four particles over the depth, or there is no interior at all.
