@@ -187,15 +187,18 @@ def test_stabilisers_side_by_side(out):
         # full study; 0.5 s here): vrms 0.002, vmax 0.01 sqrt(gh), 0.05 l0.
         assert r["still"]["vrms"] < 0.002 and r["still"]["vmax"] < 0.01 and r["still"]["eta"] < 0.05, r
         assert r["small"] < 0.3  # as study 1's own coarse bound
-        # At rest over the semi-ellipse (0.5 s): measured 0.066 / 0.047 l0,
-        # vmax 0.019 / 0.044 sqrt(gh); over a body the targets are not met
-        # (README, "The rest state"), the bounds are 1.5 times these.
-        assert r["rest_body"]["eta"] < 0.1 and r["rest_body"]["vmax"] < 0.066, r
+        # At rest over the semi-ellipse (0.5 s, after the relaxation over a
+        # rigid body): measured 0.031 / 0.059 l0, vmax 0.0033 / 0.0086
+        # sqrt(gh); the bounds are 1.5 times the former default's, and the
+        # default meets the targets (below).
+        assert r["rest_body"]["eta"] < 0.09 and r["rest_body"]["vmax"] < 0.013, r
         # The wave ahead of the bump forms: at l0 = h/10 it is still the bow
         # wave over the bump at 1 s (0.255 h default, 0.282 h alpha = 0.1
         # measured); which stabiliser takes less from the soliton shows only
         # at paper resolution (the full study).
         assert r["soliton"][-1]["crest"] > 0.2, r
+    rest = default["rest_body"]
+    assert rest["vrms"] < 0.002 and rest["vmax"] < 0.01 and rest["eta"] < 0.05, rest
     assert table.count("\n|") >= 3 and (out / "stabilisers.png").stat().st_size > 10_000
 
 
