@@ -1,6 +1,7 @@
 #include "mpe/case.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "mpe/error.hpp"
@@ -31,6 +32,22 @@ void Case::add_tank(double x0, double length, double wall_height) {
   walls.push_back({x0 - T, x0, -T, wall_height});      // left wall
   walls.push_back({x1, x1 + T, -T, wall_height});      // right wall
   fluid.push_back({x0, x1, 0.0, depth});
+}
+
+std::string Case::numerics_key() const {
+  std::string key = lattice + "|" + momentum_density + "|" + start;
+  auto plugin = [&](const PluginSpec& s) {
+    key += "|" + s.type;
+    for (const auto& [k, v] : s.params.values()) key += "|" + k + "=" + to_string(v);
+  };
+  for (const PluginSpec* s : {&kernel, &neighbours, &boundary, &free_surface}) plugin(*s);
+  for (const PluginSpec& s : stabilisers) plugin(s);
+  for (double v : {re_over_l0, min_pressure_weight, gamma, courant, skin_over_l0}) {
+    char text[32];
+    std::snprintf(text, sizeof text, "|%.17g", v);
+    key += text;
+  }
+  return key;
 }
 
 }  // namespace mpe

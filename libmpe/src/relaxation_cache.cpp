@@ -44,10 +44,6 @@ struct Hash {
     bytes(&n, sizeof n);
     bytes(v.data(), v.size() * sizeof(T));
   }
-  void plugin(const PluginSpec& s) {
-    text(s.type);
-    for (const auto& [k, v] : s.params.values()) text(k + "=" + to_string(v));
-  }
 };
 
 constexpr char kMagic[8] = {'M', 'P', 'E', 'R', 'L', 'X', '1', '\0'};
@@ -77,13 +73,10 @@ fs::path Solver::relaxation_file() const {
   Hash h;
   h.text(source_id());
   const Case& c = case_;
-  for (double x : {c.rho, c.nu, c.g, c.gamma, c.sound_speed_factor, c.min_pressure_weight, c.depth, c.l0,
-                   c.re_over_l0, c.courant, c.skin_over_l0, context_.sound_speed, dt_, settle_time_,
+  h.text(c.numerics_key());
+  for (double x : {c.rho, c.nu, c.g, c.sound_speed_factor, c.depth, c.l0, context_.sound_speed, dt_, settle_time_,
                    settle_damping_})
     h.number(x);
-  for (const std::string& s : {c.momentum_density, c.lattice, c.start}) h.text(s);
-  for (const PluginSpec* s : {&c.kernel, &c.neighbours, &c.boundary, &c.free_surface}) h.plugin(*s);
-  for (const PluginSpec& s : c.stabilisers) h.plugin(s);
   for (const BodySpec& b : c.bodies) {
     h.text(b.mode);
     h.number(b.x_center);
@@ -106,7 +99,8 @@ bool Solver::load_relaxed(const fs::path& file) {
   std::uint64_t n = 0, sum = 0;
   if (!in.read(magic, 8) || std::string(magic, 8) != std::string(kMagic, 8)) return false;
   if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n != particles_.size()) return false;
-  Particles state = particles_;
+  Particles state;  // the four arrays only: the rest is particles_' own
+  state.position.resize(n), state.velocity.resize(n), state.pressure.resize(n), state.number_density.resize(n);
   Hash h;
   bool ok = true;
   for_each_array(state, [&](void* data, std::size_t bytes) {
@@ -114,7 +108,8 @@ bool Solver::load_relaxed(const fs::path& file) {
     if (ok) h.bytes(data, bytes);
   });
   if (!ok || !in.read(reinterpret_cast<char*>(&sum), sizeof sum) || sum != h.h || in.peek() != EOF) return false;
-  particles_ = std::move(state);
+  particles_.position = std::move(state.position), particles_.velocity = std::move(state.velocity);
+  particles_.pressure = std::move(state.pressure), particles_.number_density = std::move(state.number_density);
   return true;
 }
 

@@ -395,17 +395,10 @@ std::pair<double, double> Solver::surface_calibration(const Solver& s) {
   cal.sound_speed_factor = s.context_.sound_speed / std::sqrt(c.g * depth);  // the case's c and dt
   cal.dt = s.dt_;
   cal.settle_time = 0;
-  std::string key = c.kernel.type + "|" + c.boundary.type + "|" + c.free_surface.type + "|" + c.lattice + "|" +
-                    c.momentum_density;
-  for (const PluginSpec* spec : {&c.kernel, &c.boundary, &c.free_surface})
-    for (const auto& [k, v] : spec->params.values()) key += "|" + k + "=" + to_string(v);
-  for (const auto& st : c.stabilisers) {
-    key += "|" + st.type;
-    for (const auto& [k, v] : st.params.values()) key += "|" + k + "=" + to_string(v);
-  }
-  for (double v : {c.re_over_l0, c.min_pressure_weight, depth / l0, cal.sound_speed_factor, c.gamma, c.courant,
-                   c.skin_over_l0, c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
-    key += "|" + to_string(Params::Value(v));
+  std::string key = c.numerics_key();
+  for (double v : {c.rho, c.nu, c.g, depth / l0, cal.sound_speed_factor,
+                   c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
+    key.append("|").append(to_string(Params::Value(v)));
   static std::mutex mutex;
   static std::map<std::string, std::pair<double, double>> cache;  // offsets / l0
   {

@@ -122,6 +122,12 @@ struct Case {
   // The usual tank: a bed y <= 0 from x0 to x0 + length, vertical walls at both
   // ends up to wall_height, and water of the case's depth between them.
   void add_tank(double x0, double length, double wall_height);
+
+  // The plug-ins (with their parameters) and the numerical parameters as one
+  // text, numbers to the last bit: what a relaxed state depends on besides
+  // the geometry, l0, the fluid's properties and c (the relaxation cache's
+  // and the surface calibration's keys start with it).
+  std::string numerics_key() const;
 };
 
 }  // namespace mpe
