@@ -201,7 +201,7 @@ TEST_CASE("case file: defaults are filled", "[case]") {
   CHECK(c.sound_speed_factor == d.sound_speed_factor);
   CHECK(c.re_over_l0 == 3.1);
   CHECK(c.start == "hydrostatic");
-  CHECK(c.settle_time < 0);  // auto: 10 h / c
+  CHECK(c.settle_time < 0);  // auto: 20 sqrt(h / g)
   CHECK(c.lattice == "staggered");
   REQUIRE(c.walls.size() == 3);
   CHECK(c.walls[1].y1 == Approx(0.08));  // wall_height defaults to 2 depth

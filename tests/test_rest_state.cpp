@@ -51,16 +51,10 @@ double bed_layer_pressure(const Particles& p, double l0, double x0, double x1, F
   return sum / expected;
 }
 
-// long_relaxation: settle 20 sqrt(h / g) damped at sqrt(h / g) instead of
-// the defaults (see the hidden test at the end).
-Rest hold(const std::string& scene, double depth, bool long_relaxation = false) {
+Rest hold(const std::string& scene, double depth) {
   Case c;
   c.depth = depth;
   c.l0 = 0.002;
-  if (long_relaxation) {
-    c.settle_time = 20 * std::sqrt(depth / c.g);
-    c.settle_damping = std::sqrt(depth / c.g);
-  }
   const double length = 0.3;
   c.add_tank(0.0, length, 2 * depth);
   if (scene != "flat") {
@@ -107,9 +101,9 @@ Rest hold(const std::string& scene, double depth, bool long_relaxation = false) 
     if (s.steps() % 200 == 0) sample();
   }
   const double sgh = std::sqrt(c.g * depth);
-  std::printf("rest%s, %s at h = %.3f m (l0 = h/%.0f): max |eta| %.3f l0, vrms %.4f, vmax %.4f sqrt(gh), "
+  std::printf("rest, %s at h = %.3f m (l0 = h/%.0f): max |eta| %.3f l0, vrms %.4f, vmax %.4f sqrt(gh), "
               "bed pressure within %.2f %% of hydrostatic\n",
-              long_relaxation ? " (long relaxation)" : "", scene.c_str(), depth, depth / c.l0, r.eta / c.l0,
+              scene.c_str(), depth, depth / c.l0, r.eta / c.l0,
               r.vrms / sgh, r.vmax / sgh, 100 * r.bed);
   r.eta /= c.l0;
   r.vrms /= sgh;
@@ -121,61 +115,34 @@ Rest hold(const std::string& scene, double depth, bool long_relaxation = false) 
 
 // The targets: every gauge within 0.05 l0 of h, vrms <= 0.002 and
 // vmax <= 0.01 sqrt(gh), bed pressure within 1 % of hydrostatic (that of
-// the weakly compressible column, 2 % above rho g h at k_c = 5).
-TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
-  for (double depth : {0.03, 0.05}) {
-    const Rest r = hold("flat", depth);
-    CHECK(r.eta <= 0.05);
-    CHECK(r.vrms <= 0.002);
-    // Target 0.01; measured 0.0086-0.0132, the particle where the surface
-    // meets a side wall (0.0085-0.0116 while the artificial viscosity had the
-    // walls at rest in its sum, which damped that particle and dragged the
-    // waves along the bed; 0.0065-0.0088 before the gradient weighted volumes).
-    CHECK(r.vmax <= 0.018);
-    CHECK(r.bed <= 0.015);  // target 1 %; measured 0.45-0.75 %, low: the bottom rows sit on an uncompressed bed
-  }
+// the weakly compressible column, 2 % above rho g h at k_c = 5), after the
+// default relaxation (20 sqrt(h / g), damped at sqrt(h / g)). Measured at
+// h = 0.03 / 0.05 m, with the former acoustic relaxation (10 h / c damped
+// at 0.3 h / c) in brackets:
+//   flat tank:   |eta| 0.006 / 0.004 l0 (0.016 / 0.020), vrms 0.0001 / 0.0001,
+//                vmax 0.0010 / 0.0006 (0.0132 / 0.0086), bed 0.71 / 0.44 %;
+//   semi-ellipse: 0.031 / 0.045 l0 (0.068 / 0.068), vrms 0.0006 / 0.0005,
+//                vmax 0.0039 / 0.0021 (0.0197 / 0.0109), bed 0.91 / 0.60 %;
+//   Gaussian:    0.038 / 0.028 l0 (0.039 / 0.061), vrms 0.0008 / 0.0007
+//                (0.0022 / 0.0014), vmax 0.0031 / 0.0047 (0.0166 / 0.0095),
+//                bed 0.75 / 0.46 %.
+// Over a body the fill's rows change count from column to column, and that
+// dislocation rings gravity modes the acoustic relaxation left to the run.
+static void check_targets(const Rest& r) {
+  CHECK(r.eta <= 0.05);
+  CHECK(r.vrms <= 0.002);
+  CHECK(r.vmax <= 0.01);
+  CHECK(r.bed <= 0.01);
 }
 
-// Over a rigid body the fill's rows change count from column to column; the
-// dislocation rings gravity modes that the default relaxation over a rigid
-// body (20 sqrt(h / g), damped at sqrt(h / g)) rings down before t = 0, so
-// the water meets the flat tank's targets (measured: |eta| 0.031 / 0.045 l0,
-// vrms 0.0006 / 0.0005, vmax 0.0039 / 0.0021 sqrt(gh), bed 0.91 / 0.60 %;
-// 0.068 / 0.068 l0 and vmax 0.0197 / 0.0109 after the acoustic relaxation).
+TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
+  for (double depth : {0.03, 0.05}) check_targets(hold("flat", depth));
+}
+
 TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics][rest]") {
-  for (double depth : {0.03, 0.05}) {
-    const Rest r = hold("ellipse", depth);
-    CHECK(r.eta <= 0.05);
-    CHECK(r.vrms <= 0.002);
-    CHECK(r.vmax <= 0.01);
-    CHECK(r.bed <= 0.01);
-  }
+  for (double depth : {0.03, 0.05}) check_targets(hold("ellipse", depth));
 }
 
 TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics][rest]") {
-  for (double depth : {0.03, 0.05}) {
-    const Rest r = hold("gauss", depth);
-    CHECK(r.eta <= 0.085);   // measured 0.039 / 0.061 l0 (0.056 / 0.057 by the former gauge rule)
-    CHECK(r.vrms <= 0.0035);  // 0.0022 / 0.0014
-    CHECK(r.vmax <= 0.024);   // 0.0166 / 0.0095
-    CHECK(r.bed <= 0.015);
-  }
-}
-
-// Hidden (not in ctest; run `./build/bin/mpe_tests "[rest_long]"`, about 5
-// minutes on one core): the flat tank and the deforming Gaussian relaxed as
-// long as a rigid body's scene is by default (20 sqrt(h / g), damped at
-// sqrt(h / g)) meet every target (measured: |eta| 0.004-0.033 l0, vrms <=
-// 0.0007, vmax <= 0.0047 sqrt(gh), bed pressure 0.41-0.85 %). It is not
-// their default: relaxed as long, study 1's waves over the deforming bed
-// lose accuracy (README, "The rest state").
-TEST_CASE("long relaxation: the flat tank and the Gaussian at rest within the targets", "[.][rest_long]") {
-  for (const char* scene : {"flat", "gauss"})
-    for (double depth : {0.03, 0.05}) {
-      const Rest r = hold(scene, depth, true);
-      CHECK(r.eta <= 0.05);
-      CHECK(r.vrms <= 0.002);
-      CHECK(r.vmax <= 0.01);
-      CHECK(r.bed <= 0.01);
-    }
+  for (double depth : {0.03, 0.05}) check_targets(hold("gauss", depth));
 }

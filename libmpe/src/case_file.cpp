@@ -19,10 +19,8 @@
 //   re_over_l0 = 3.1              # r_e / l0, [2, 5]
 //   lattice = "staggered"         # "staggered" | "square" | "hexagonal"
 //   start = "hydrostatic"         # "hydrostatic" | "lattice"
-//   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 10 h / c,
-//                                 #   20 sqrt(h / g) if a body is rigid
-//   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": 0.3 h / c,
-//                                 #   sqrt(h / g) if a body is rigid
+//   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 20 sqrt(h / g)
+//   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": sqrt(h / g)
 //   settle_cache = true           # read the relaxed state back from the cache when the
 //                                 #   same scene was relaxed before (MPE_CACHE_DIR)
 //

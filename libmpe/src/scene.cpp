@@ -344,12 +344,11 @@ double Solver::row_compression(double ratio) const {
 
 // Relaxation to the scheme's own equilibrium: steps with the bodies held
 // still and the fluid's velocity damped with time constant tau
-// (scene.settle_damping; default 0.3 h / c, about critical for the water
-// column's slowest acoustic mode: its period is 4 h / c), so the fill's
-// small imbalances (at the bed, the walls and the top rows, where the
-// lattice sums are one-sided) die out in a few periods without ringing;
-// then the clock is reset and the velocities zeroed. (A longer relaxation,
-// damped for the gravity modes, is README's "longer relaxation".)
+// (scene.settle_damping; default sqrt(h / g), critical for a gravity mode
+// 13 h long), so the fill's small imbalances (at the bed, the walls and the
+// top rows, where the lattice sums are one-sided) and the gravity modes
+// they ring die out without ringing on; then the clock is reset and the
+// velocities zeroed.
 void Solver::settle(double duration, double tau, const RelaxationPoll& poll) {
   const double keep = std::exp(-dt_ / tau);
   damping_ = true;

@@ -100,19 +100,15 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
   lattice_ = lattice_constants(*kernel_, c.l0, packing_from_name(c.lattice));
   kernel_->tabulate();
   radius_ = context_.re + c.skin_over_l0 * c.l0;
-  // The relaxation's defaults. Without a rigid body: 10 h / c damped at
-  // 0.3 h / c, the acoustic relaxation (the fill's imbalances at the bed,
-  // walls and top rows die in a few acoustic periods). Over a rigid body the
-  // fill's rows change count from column to column, and that dislocation
-  // rings gravity modes the acoustic relaxation leaves behind (0.07 l0 at
-  // the rest test's semi-ellipse): 20 sqrt(h / g) damped at sqrt(h / g),
-  // critical for a gravity mode 13 h long. Not over a deforming bed: relaxed
-  // as long, its displaced bed particles gather water over the bump and
-  // study 1's waves lose accuracy (README, "The rest state").
-  const bool rigid = std::any_of(c.bodies.begin(), c.bodies.end(), [](const BodySpec& b) { return b.mode == "rigid"; });
+  // The relaxation's defaults: 20 sqrt(h / g) damped at sqrt(h / g),
+  // critical for a gravity mode 13 h long. The fill's imbalances at the bed,
+  // walls and top rows die in a few acoustic periods, but they and the rows'
+  // dislocations over a body ring gravity modes too, which the acoustic
+  // relaxation (10 h / c damped at 0.3 h / c, the default without a rigid
+  // body until 2026-12-21) left to the run (README, "The rest state").
   const double gravity_time = std::sqrt(c.depth / c.g);
-  settle_time_ = c.settle_time >= 0 ? c.settle_time : rigid ? 20 * gravity_time : 10 * c.depth / context_.sound_speed;
-  settle_damping_ = c.settle_damping > 0 ? c.settle_damping : rigid ? gravity_time : 0.3 * c.depth / context_.sound_speed;
+  settle_time_ = c.settle_time >= 0 ? c.settle_time : 20 * gravity_time;
+  settle_damping_ = c.settle_damping > 0 ? c.settle_damping : gravity_time;
   if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating)
     std::tie(surface_offset_, gauge_offset_) = surface_calibration(*this);
 

@@ -99,11 +99,11 @@ struct Case {
   // "hydrostatic": each water column filled to its top with rows compressed
   // to the EOS's hydrostatic state (the fill); "lattice": uncompressed rows.
   std::string start = "hydrostatic";
-  // s of damped relaxation (bodies held still) before t = 0; < 0: 10 h / c,
-  // or 20 sqrt(h / g) if a body is rigid (Solver's constructor says why).
+  // s of damped relaxation (bodies held still) before t = 0; < 0: 20
+  // sqrt(h / g) (Solver's constructor says why).
   double settle_time = -1;
-  // Damping time of the relaxation (s); < 0: 0.3 h / c (critical for the
-  // water column's slowest acoustic mode), or sqrt(h / g) if a body is rigid.
+  // Damping time of the relaxation (s); < 0: sqrt(h / g) (critical for a
+  // gravity mode 13 h long).
   double settle_damping = -1;
   // Keep the relaxed state in the cache directory (MPE_CACHE_DIR, else
   // ~/.cache/mpe) and read it back when the same scene, numerics and library
