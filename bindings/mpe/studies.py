@@ -35,16 +35,27 @@ def _stab(*tables):
 
 
 AV = 'type="artificial_viscosity",alpha='
+
+
+def acoustic_relaxation(depth, sound_speed):
+    """Overrides for the acoustic relaxation, 10 h/c damped at 0.3 h/c (the
+    default without a rigid body until 2026-12-21). The coarse level relaxes
+    so, at a tenth of the default's cost (20 sqrt(h/g): three times the
+    coarse study 1's run), which the test suite's time cannot spare; the
+    rest state itself is tests/test_rest_state.cpp's."""
+    return [f"scene.settle_time={10 * depth / sound_speed!r}", f"scene.settle_damping={0.3 * depth / sound_speed!r}"]
+
+
 # Study 5: one choice of the method changed at a time (the stabilisers are study 6's).
 SENSITIVITY = [
     ("defaults", []),
     ("square lattice", ["scene.lattice=square"]),
     ("no relaxation before t = 0", ["scene.settle_time=0"]),
-    ("relaxation 1 s instead of 10 h/c", ["scene.settle_time=1.0"]),
-    # damped for the gravity modes a body's dislocation rings with (h = 0.2 m:
-    # sqrt(h/g) = 0.143 s): what quiets the rest over a body (README, "The
-    # rest state") costs this study its accuracy
-    ("relaxation 20 √(h/g) damped at √(h/g)", ["scene.settle_time=2.86", "scene.settle_damping=0.143"]),
+    ("relaxation 1 s instead of 20 √(h/g)", ["scene.settle_time=1.0"]),
+    # the acoustic relaxation, the default over a deforming bed until
+    # 2026-12-21 (here c = 5 sqrt(gh) = 7.0 m/s): it leaves the gravity modes the
+    # fill rings to the run (README, "The rest state")
+    ("acoustic relaxation, 10 h/c damped at 0.3 h/c", acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2))),
     ("free surface: number density only", ['free_surface.type="number_density"']),
     # the paper's minimum pressure (method.md §4) at full weight: its push on
     # an uneven spacing is what water at rest over the bump leans on
@@ -54,10 +65,13 @@ SENSITIVITY = [
     ("rigid body instead of a deforming bed", ['body.0.mode="rigid"']),
 ]
 MICHELE_T = [1.05, 4.2, 6.3]
+
 # Study 1's scene at the coarse level: the flume from x = 0 (not -1 m) to
 # 3.5 m and the run to T = 4.2, where the upstream wall is still too far to
-# matter at these resolutions.
-SMALL_COARSE = ["scene.tank.x0=0.0", "scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+# matter at these resolutions, relaxed acoustically (acoustic_relaxation).
+SMALL_COARSE = (["scene.tank.x0=0.0", "scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
+                + acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2)))  # c = 5 sqrt(gh): Fr = 0.71
+STILL_COARSE = acoustic_relaxation(0.04, 5 * math.sqrt(9.81 * 0.04))  # the still-water tank's (h = 0.04 m)
 SMALL_COARSE_T = [1.05, 4.2]
 # Study 2's target: |MPE - second order| of crests and troughs, in h, at the
 # paper's resolution (the paper's MPE reaches 0.002-0.006 h, its Table 2).
@@ -366,6 +380,7 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
     full = level == "full"
     variants = STABILISERS if full else [STABILISERS[0], STABILISERS[6]]  # the default, the former default
     still_over = [] if full else ["time.end=0.5"]
+    still_relax = [] if full else STILL_COARSE
     n = 30 if full else 20
     small_extra = [] if full else SMALL_COARSE
     T = MICHELE_T if full else SMALL_COARSE_T
@@ -380,7 +395,7 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
         if reuse and path.exists():
             r = json.loads(path.read_text())
         else:
-            r = {"still": still_water(_case(source, "still_water", still_over + over), threads=threads),
+            r = {"still": still_water(_case(source, "still_water", still_over + still_relax + over), threads=threads),
                  "rest_body": still_water(_case(source, "rest_semi_ellipse", still_over + over), threads=threads)}
             try:
                 m = _validate(_case(source, "gaussian_small", [f"scene.l0={0.2 / n!r}"] + small_extra + over),
