@@ -119,6 +119,10 @@ TEST_CASE("Lee Fr = 1.01: an elevation wave leads the bump and outruns it", "[ph
   b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
   b.motion = {"instantaneous", Params("body.0.motion").set("speed", U)};
   c.bodies.push_back(b);
+  // The wave is this test's, not the rest state: relaxed acoustically (10 h / c
+  // damped at 0.3 h / c, c = 5 U), a tenth of the default's cost.
+  c.settle_time = 10 * c.depth / (5 * U);
+  c.settle_damping = 0.3 * c.depth / (5 * U);
   Solver s(c);
   const double level0 = surface_level(s.particles(), 0.1, 1.9);
   // Position and height of the highest crest ahead of the bump.

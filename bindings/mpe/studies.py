@@ -155,14 +155,15 @@ def study_paper_gaussian(source, out, level, threads=None, progress=None, reuse=
     paper = _case(source, "gaussian_michele", [])
     # coarse: the shipped h/10 variant (seconds), at the same three times
     name = "gaussian_michele" if level == "full" else "gaussian_michele_coarse"
-    case = _case(source, name, [])
+    relax = [] if level == "full" else acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2))
+    case = _case(source, name, relax)
     A = body_amplitude(case)
     m = _validate(case, out / "paper_gaussian", reuse, T=MICHELE_T, threads=threads, progress=progress,
                  label=f"A = {A:g} m, l0 = {case.l0:g} m", second_order=True)
     # The same at half the amplitude: how MPE - second order scales with A
     # tells the method's error (about linear in A) from the remainder of the
     # theory's series (third order and up, A^3 and faster).
-    half = _validate(_case(source, name, [f"body.0.shape.amplitude={A / 2!r}"]), out / "paper_gaussian_half",
+    half = _validate(_case(source, name, [f"body.0.shape.amplitude={A / 2!r}"] + relax), out / "paper_gaussian_half",
                      reuse, T=MICHELE_T, threads=threads, progress=progress,
                      label=f"A = {A / 2:g} m, l0 = {case.l0:g} m", second_order=True)
     m["half_amplitude"] = {"A": A / 2, "profiles": half["profiles"],

@@ -155,7 +155,7 @@ if first == "core":
 else:
     import pyvista, mpe
 import mpe.plot, vtk
-c = mpe.load_case(sys.argv[3], ["time.end=0.004", "time.output_interval=0.002"])
+c = mpe.load_case(sys.argv[3], ["time.end=0.004", "time.output_interval=0.002", "scene.settle_time=0"])
 mpe.run(c, out, threads=1, progress=False)
 mesh = pyvista.read(out + "/particles_000001.vtp")
 mpe.plot.snapshot(out, out + "/s.png", size=(400, 200))
@@ -171,8 +171,8 @@ def test_the_two_vtks_share_a_process_in_either_order(tmp_path, first):
     assert r.returncode == 0, r.stderr
     version, points = r.stdout.split()
     assert not version.startswith("9.1")  # pyvista's VTK, not the core's
-    assert int(points) == mpe.Simulation(mpe.load_case(
-        str(SOURCE / "cases" / "gaussian_michele_coarse.toml"))).counts["total"]
+    assert int(points) == mpe.Simulation(mpe.load_case(  # (no relaxation: the counts are the fill's)
+        str(SOURCE / "cases" / "gaussian_michele_coarse.toml"), ["scene.settle_time=0"])).counts["total"]
     assert png_size(tmp_path / "run" / "s.png") == (400, 200)
 
 

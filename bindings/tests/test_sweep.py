@@ -14,7 +14,7 @@ from mpe import sweep  # noqa: E402
 
 SOURCE = Path(os.environ.get("MPE_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 CASE = SOURCE / "cases" / "lee_fr101_coarse.toml"
-SHORT = ["time.end=0.1", "time.output_interval=0"]
+SHORT = ["time.end=0.1", "time.output_interval=0", "scene.settle_time=0"]  # the machinery, not the physics
 
 
 def test_grid_takes_every_combination():
