@@ -46,6 +46,11 @@ def acoustic_relaxation(depth, sound_speed):
     return [f"scene.settle_time={10 * depth / sound_speed!r}", f"scene.settle_damping={0.3 * depth / sound_speed!r}"]
 
 
+# The Gaussians' (studies 1, 2, 5: h = 0.2 m, U = 1 m/s, so c = 5 sqrt(gh)) and the still-water tank's (h = 0.04 m)
+GAUSSIAN_ACOUSTIC = acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2))
+STILL_COARSE = acoustic_relaxation(0.04, 5 * math.sqrt(9.81 * 0.04))
+
+
 # Study 5: one choice of the method changed at a time (the stabilisers are study 6's).
 SENSITIVITY = [
     ("defaults", []),
@@ -53,9 +58,9 @@ SENSITIVITY = [
     ("no relaxation before t = 0", ["scene.settle_time=0"]),
     ("relaxation 1 s instead of 20 √(h/g)", ["scene.settle_time=1.0"]),
     # the acoustic relaxation, the default over a deforming bed until
-    # 2026-12-21 (here c = 5 sqrt(gh) = 7.0 m/s): it leaves the gravity modes the
-    # fill rings to the run (README, "The rest state")
-    ("acoustic relaxation, 10 h/c damped at 0.3 h/c", acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2))),
+    # 2026-12-21: it leaves the gravity modes the fill rings to the run
+    # (README, "The rest state")
+    ("acoustic relaxation, 10 h/c damped at 0.3 h/c", GAUSSIAN_ACOUSTIC),
     ("free surface: number density only", ['free_surface.type="number_density"']),
     # the paper's minimum pressure (method.md §4) at full weight: its push on
     # an uneven spacing is what water at rest over the bump leans on
@@ -69,9 +74,7 @@ MICHELE_T = [1.05, 4.2, 6.3]
 # Study 1's scene at the coarse level: the flume from x = 0 (not -1 m) to
 # 3.5 m and the run to T = 4.2, where the upstream wall is still too far to
 # matter at these resolutions, relaxed acoustically (acoustic_relaxation).
-SMALL_COARSE = (["scene.tank.x0=0.0", "scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"]
-                + acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2)))  # c = 5 sqrt(gh): Fr = 0.71
-STILL_COARSE = acoustic_relaxation(0.04, 5 * math.sqrt(9.81 * 0.04))  # the still-water tank's (h = 0.04 m)
+SMALL_COARSE = ["scene.tank.x0=0.0", "scene.tank.length=3.5", "gauge.3.x=3.0", "time.end=0.6"] + GAUSSIAN_ACOUSTIC
 SMALL_COARSE_T = [1.05, 4.2]
 # Study 2's target: |MPE - second order| of crests and troughs, in h, at the
 # paper's resolution (the paper's MPE reaches 0.002-0.006 h, its Table 2).
@@ -155,7 +158,7 @@ def study_paper_gaussian(source, out, level, threads=None, progress=None, reuse=
     paper = _case(source, "gaussian_michele", [])
     # coarse: the shipped h/10 variant (seconds), at the same three times
     name = "gaussian_michele" if level == "full" else "gaussian_michele_coarse"
-    relax = [] if level == "full" else acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2))
+    relax = [] if level == "full" else GAUSSIAN_ACOUSTIC
     case = _case(source, name, relax)
     A = body_amplitude(case)
     m = _validate(case, out / "paper_gaussian", reuse, T=MICHELE_T, threads=threads, progress=progress,
