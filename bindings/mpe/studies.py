@@ -37,18 +37,20 @@ def _stab(*tables):
 AV = 'type="artificial_viscosity",alpha='
 
 
-def acoustic_relaxation(depth, sound_speed):
+def acoustic_relaxation(depth):
     """Overrides for the acoustic relaxation, 10 h/c damped at 0.3 h/c (the
-    default without a rigid body until 2026-12-21). The coarse level relaxes
+    default without a rigid body until 2026-12-21), for a scene of this depth
+    whose bodies move slower than sqrt(gh), so that c = 5 sqrt(gh) at the
+    default sound-speed factor. The coarse level relaxes
     so, at a tenth of the default's cost (20 sqrt(h/g): three times the
     coarse study 1's run), which the test suite's time cannot spare; the
     rest state itself is tests/test_rest_state.cpp's."""
-    return [f"scene.settle_time={10 * depth / sound_speed!r}", f"scene.settle_damping={0.3 * depth / sound_speed!r}"]
+    c = 5 * math.sqrt(9.81 * depth)
+    return [f"scene.settle_time={10 * depth / c!r}", f"scene.settle_damping={0.3 * depth / c!r}"]
 
 
-# The Gaussians' (studies 1, 2, 5: h = 0.2 m, U = 1 m/s, so c = 5 sqrt(gh)) and the still-water tank's (h = 0.04 m)
-GAUSSIAN_ACOUSTIC = acoustic_relaxation(0.2, 5 * math.sqrt(9.81 * 0.2))
-STILL_COARSE = acoustic_relaxation(0.04, 5 * math.sqrt(9.81 * 0.04))
+GAUSSIAN_ACOUSTIC = acoustic_relaxation(0.2)  # studies 1, 2 and 5 (U = 1 m/s, Fr = 0.71)
+STILL_COARSE = acoustic_relaxation(0.04)  # the still-water tank
 
 
 # Study 5: one choice of the method changed at a time (the stabilisers are study 6's).
