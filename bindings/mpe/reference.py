@@ -20,7 +20,8 @@ Contents
   * linear_moving_bed: any shape, any motion history (quadrature in tau and k);
   * second_order_moving_bed: the same to second order in the bed amplitude
     (perturbation of the potential-flow problem, pseudo-spectral in x, exact
-    per-mode rotation plus Gauss quadrature in time);
+    per-mode rotation plus Gauss quadrature in time); the problem without
+    the expansion, in a walled tank, is mpe.potential_flow's;
   * shapes gaussian / semi_ellipse / block and motions instantaneous /
     oscillating with the conventions of the C++ plug-ins;
   * shallow_water_amplitudes: long-wave limit of the translating-bed response;

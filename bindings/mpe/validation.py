@@ -27,11 +27,12 @@ import numpy as np
 from . import _core
 from . import plot
 from . import reference as ref
+from .potential_flow import fully_nonlinear_moving_bed
 from .plot import _figure
 from .io import GaugeSeries
 from .progress import ProgressBar
 
-__all__ = ["Measured", "simulate", "linear_reference", "second_order_reference", "validate",
+__all__ = ["Measured", "simulate", "linear_reference", "second_order_reference", "nonlinear_reference", "validate",
            "body_amplitude"]
 
 
@@ -149,6 +150,33 @@ def _check_second_order(case):
 def _second_order(shape_key, motion_key, h, x_c, g, x_bytes, times):
     return ref.second_order_moving_bed(np.frombuffer(x_bytes), list(times), shape=_shape(shape_key, None),
                                        h=h, x_c=x_c, motion=_motion(motion_key), g=g)
+
+
+def nonlinear_reference(case, x, t):
+    """Fully nonlinear potential-flow elevation (m) at x (m, 1-D) for the
+    case's body in the case's tank (walls at the water's ends; the
+    boundary-element solution of mpe.potential_flow); t a time or a sequence
+    (one integration, an array per time). What the second-order theory
+    approximates: no A/h expansion, so it holds at any amplitude the surface
+    can carry without breaking. Elements of h / 20 or 2 l0, whichever is
+    longer: its error, second order in their length (0.0008 A at h / 10 on
+    study 2's scene at small amplitude), stays well below the particles'.
+    Cached per case and times."""
+    b = _check_second_order(case)
+    times = np.asarray(t, dtype=float)
+    x0, x1 = case_x_range(case)
+    nodes = _nonlinear(_key(b, "shape"), _key(b, "motion", base_dir=case.base_dir), case.depth,
+                       float(b["x_center"]), case.g, x0, x1, max(case.depth / 20, 2 * case.l0),
+                       tuple(np.atleast_1d(times).tolist()))
+    x = np.asarray(x, dtype=float)
+    eta = np.array([np.interp(x, xn, en) for xn, en in nodes])
+    return eta[0] if times.ndim == 0 else eta
+
+
+@functools.lru_cache(maxsize=8)
+def _nonlinear(shape_key, motion_key, h, x_c, g, x0, x1, dx, times):
+    return fully_nonlinear_moving_bed(None, list(times), shape=_shape(shape_key, None), h=h, x_c=x_c,
+                                      motion=_motion(motion_key), x0=x0, length=x1 - x0, g=g, dx=dx)
 
 
 # --------------------------------------------------------------------------
@@ -282,10 +310,12 @@ def compare_profiles(case, m: Measured, *, truncated=False, second_order=False):
     theory, their differences over h, and max |eta - eta_lin| / A, with the
     MPE profile smoothed over 2 l0 (smooth(); the raw maximum is kept too).
     second_order: the same against second-order theory in the `_second_order`
-    keys (the paper's Table 2; see second_order_reference for where it holds)."""
+    keys (the paper's Table 2; see second_order_reference for where it holds)
+    and against fully nonlinear potential flow in the `_nonlinear` keys."""
     A, h = body_amplitude(case), case.depth
     xc = _body(case)["x_center"]
     second = second_order_reference(case, m.x, m.times) if second_order else None
+    exact = nonlinear_reference(case, m.x, m.times) if second_order else None
     rows = []
     for i, (t, eta) in enumerate(zip(m.times, m.profiles)):
         lo, hi = wave_window(case, t)
@@ -313,6 +343,13 @@ def compare_profiles(case, m: Measured, *, truncated=False, second_order=False):
                 "crest_X_second_order": (xc_2 - xc) / h,
                 "trough_second_order": t_2 / h, "trough_diff_second_order": (t_s - t_2) / h,
                 "max_error_over_A_second_order": float(np.max(np.abs(e - two)) / A),
+            })
+            full = exact[i][sel]
+            c_n, _, t_n, _ = ref.crest_trough(x, full)
+            rows[-1].update({
+                "crest_nonlinear": c_n / h, "crest_diff_nonlinear": (c_s - c_n) / h,
+                "trough_nonlinear": t_n / h, "trough_diff_nonlinear": (t_s - t_n) / h,
+                "max_error_over_A_nonlinear": float(np.max(np.abs(e - full)) / A),
             })
     return rows
 
@@ -509,9 +546,11 @@ def oscillation_analysis(case, m: Measured):
 # --------------------------------------------------------------------------
 def plot_profiles(case, m: Measured, path, *, truncated_too=False, second_order=False, title=None):
     """eta/h against X = (x - x_c)/h at each profile time, MPE against linear
-    theory (and second-order theory with `second_order`)."""
+    theory (and second-order theory and fully nonlinear potential flow with
+    `second_order`)."""
     h, xc = case.depth, _body(case)["x_center"]
     second = second_order_reference(case, m.x, m.times) if second_order else None
+    exact = nonlinear_reference(case, m.x, m.times) if second_order else None
     fig = _figure(1000, 90 + 230 * len(m.times))
     axes = fig.subplots(len(m.times), 1, squeeze=False)[:, 0]
     for i, (ax, t, eta) in enumerate(zip(axes, m.times, m.profiles)):
@@ -526,6 +565,7 @@ def plot_profiles(case, m: Measured, path, *, truncated_too=False, second_order=
                     color="tab:blue", lw=1.0, label="linear, bed truncated as built")
         if second is not None:
             ax.plot(X, second[i][sel] / h, "-", color="tab:green", lw=1.2, label="second-order theory")
+            ax.plot(X, exact[i][sel] / h, ":", color="tab:purple", lw=1.4, label="fully nonlinear potential flow")
         ax.set_ylabel(r"$\eta/h$")
         ax.text(0.01, 0.92, f"T = {_T(case, t):.2f}", transform=ax.transAxes, va="top")
         ax.grid(alpha=0.3)
@@ -596,9 +636,20 @@ def second_order_table(rows):
           f"{r['trough_diff_second_order']:+.4f}", f"{r['max_error_over_A_second_order']:.3f}"] for r in rows])
 
 
-def max_diff_second_order(rows):
-    """Largest |Δ crest| or |Δ trough| against second-order theory (in h)."""
-    return max((max(abs(r["crest_diff_second_order"]), abs(r["trough_diff_second_order"])) for r in rows),
+def nonlinear_table(rows):
+    """The same form against fully nonlinear potential flow."""
+    return markdown_table(
+        ["T", "crest MPE", "crest nonlinear", "Δ crest / h", "trough MPE", "trough nonlinear",
+         "Δ trough / h", "max abs(η − η_nl) / A"],
+        [[f"{r['T']:.2f}", f"{r['crest_mpe']:.4f}", f"{r['crest_nonlinear']:.4f}",
+          f"{r['crest_diff_nonlinear']:+.4f}", f"{r['trough_mpe']:.4f}", f"{r['trough_nonlinear']:.4f}",
+          f"{r['trough_diff_nonlinear']:+.4f}", f"{r['max_error_over_A_nonlinear']:.3f}"] for r in rows])
+
+
+def max_diff_second_order(rows, reference="second_order"):
+    """Largest |Δ crest| or |Δ trough| against second-order theory (in h),
+    or against the fully nonlinear solution (`reference="nonlinear"`)."""
+    return max((max(abs(r[f"crest_diff_{reference}"]), abs(r[f"trough_diff_{reference}"])) for r in rows),
                default=math.nan)
 
 
@@ -658,6 +709,9 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
         metrics["max_diff_second_order"] = max_diff_second_order(metrics["profiles"])
         metrics["max_error_over_A_second_order"] = max(r["max_error_over_A_second_order"]
                                                         for r in metrics["profiles"])
+        metrics["max_diff_nonlinear"] = max_diff_second_order(metrics["profiles"], "nonlinear")
+        metrics["max_error_over_A_nonlinear"] = max(r["max_error_over_A_nonlinear"]
+                                                     for r in metrics["profiles"])
     if shown.times:
         plot_profiles(case, shown, out / "profiles.png", truncated_too=truncated_too,
                       second_order=second_order, title=name)
@@ -680,6 +734,7 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     table = f"### {name}\n\n" + profile_table(metrics["profiles"])
     if second_order:
         table += "\nAgainst second-order theory (the paper's Table 2):\n\n" + second_order_table(metrics["profiles"])
+        table += "\nAgainst fully nonlinear potential flow:\n\n" + nonlinear_table(metrics["profiles"])
     (out / "table.md").write_text(table)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
     return metrics

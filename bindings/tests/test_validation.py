@@ -42,7 +42,8 @@ def test_small_gaussian_follows_linear_theory(out):
     saved = json.loads((out / "small_h30" / "metrics.json").read_text())
     assert saved["max_error_over_A"] == pytest.approx(fine["max_error_over_A"])
     assert "| h/20 |" in table and "Observed order" in table and "second-order theory" in table
-    assert math.isfinite(summary["order_second_order"])
+    assert math.isfinite(summary["order_second_order"]) and math.isfinite(summary["order_nonlinear"])
+    assert "fully nonlinear" in table
 
 
 @pytest.fixture(scope="module")
@@ -71,9 +72,21 @@ def test_paper_gaussian_against_second_order_theory(paper_gaussian, out):
     saved = json.loads((out / "paper_gaussian" / "metrics.json").read_text())
     assert saved["profiles"][-1]["trough_second_order"] == pytest.approx(rows[-1]["trough_second_order"])
     written = (out / "paper_gaussian" / "table.md").read_text()
-    # the linear table, then the Table 2 form, then (in the study's table) the half amplitude: a row per T in each
-    for text, tables in ((written, 2), (table, 3)):
-        assert "2nd order" in text and text.count("| 6.30 |") == tables
+    # the linear table, the Table 2 form, the fully nonlinear one, then (in
+    # the study's table) the half amplitude: a row per T in each
+    for text, tables in ((written, 3), (table, 4)):
+        assert "2nd order" in text and "crest nonlinear" in text and text.count("| 6.30 |") == tables
+    for r in rows:
+        for w in ("crest", "trough"):
+            assert r[f"{w}_diff_nonlinear"] == pytest.approx(r[f"{w}_mpe"] - r[f"{w}_nonlinear"])
+    # Second-order theory and the fully nonlinear solution agree to 0.001 h
+    # at T = 1.05 and part by 0.011 h at the T = 6.3 trough (the theory's
+    # remainder; measured 0.0006 and 0.0115 h at h / 20 elements).
+    first, last = rows[0], rows[-1]
+    assert abs(first["crest_second_order"] - first["crest_nonlinear"]) < 0.001
+    assert 0.008 < last["trough_nonlinear"] - last["trough_second_order"] < 0.015
+    assert m["max_diff_nonlinear"] == pytest.approx(
+        max(max(abs(r["crest_diff_nonlinear"]), abs(r["trough_diff_nonlinear"])) for r in rows))
     assert f"≤ {studies.MICHELE_TARGET:g} h" in table
     # The half-amplitude run beside it, and the exponent of A in the differences.
     half = m["half_amplitude"]
@@ -96,7 +109,7 @@ def test_paper_gaussian_docs_section_has_table_2(paper_gaussian, out, tmp_path):
     page = studies.write_docs(out, tmp_path / "docs").read_text()
     section = page.split("## 2. ")[1].split("\n## ")[0]
     assert "Table 2" in section and f"≤ {studies.MICHELE_TARGET:g} h" in section
-    assert section.count("| 4.20 |") == 3  # linear, Table 2, half amplitude
+    assert section.count("| 4.20 |") == 4  # linear, Table 2, fully nonlinear, half amplitude
     assert (tmp_path / "docs" / "validation" / "paper_gaussian_profiles.png").stat().st_size > 10_000
     assert section.split("\n")[2].startswith("*Run at ")  # the commit and date it was run at
     # A later --only run of other studies keeps this section as it was, even
