@@ -565,7 +565,8 @@ def plot_profiles(case, m: Measured, path, *, truncated_too=False, second_order=
                     color="tab:blue", lw=1.0, label="linear, bed truncated as built")
         if second is not None:
             ax.plot(X, second[i][sel] / h, "-", color="tab:green", lw=1.2, label="second-order theory")
-            ax.plot(X, exact[i][sel] / h, ":", color="tab:purple", lw=1.4, label="fully nonlinear potential flow")
+            ax.plot(X, exact[i][sel] / h, "--", color="tab:purple", lw=1.3, zorder=3,
+                    label="fully nonlinear potential flow")
         ax.set_ylabel(r"$\eta/h$")
         ax.text(0.01, 0.92, f"T = {_T(case, t):.2f}", transform=ax.transAxes, va="top")
         ax.grid(alpha=0.3)
