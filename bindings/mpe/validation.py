@@ -173,6 +173,19 @@ def nonlinear_reference(case, x, t):
     return eta[0] if times.ndim == 0 else eta
 
 
+NONLINEAR_MAX_NODES = 3000   # points on the contour: about 3 s a stage on 2 cores, 0.7 GB of matrices
+
+
+def nonlinear_applies(case) -> bool:
+    """Whether nonlinear_reference is affordable for the case: its contour
+    (bed and surface at the elements' length, the walls) within
+    NONLINEAR_MAX_NODES points. Lee's 7.75 m flume at h = 0.04 m is not
+    (7,800 points); the Gaussians of studies 1 and 2 are (1,050 and 1,240)."""
+    x0, x1 = case_x_range(case)
+    dx = max(case.depth / 20, 2 * case.l0)
+    return 2 * (x1 - x0) / dx + 2 * case.depth / dx <= NONLINEAR_MAX_NODES
+
+
 @functools.lru_cache(maxsize=8)
 def _nonlinear(shape_key, motion_key, h, x_c, g, x0, x1, dx, times):
     return fully_nonlinear_moving_bed(None, list(times), shape=_shape(shape_key, None), h=h, x_c=x_c,
@@ -315,7 +328,7 @@ def compare_profiles(case, m: Measured, *, truncated=False, second_order=False):
     A, h = body_amplitude(case), case.depth
     xc = _body(case)["x_center"]
     second = second_order_reference(case, m.x, m.times) if second_order else None
-    exact = nonlinear_reference(case, m.x, m.times) if second_order else None
+    exact = nonlinear_reference(case, m.x, m.times) if second_order and nonlinear_applies(case) else None
     rows = []
     for i, (t, eta) in enumerate(zip(m.times, m.profiles)):
         lo, hi = wave_window(case, t)
@@ -344,6 +357,7 @@ def compare_profiles(case, m: Measured, *, truncated=False, second_order=False):
                 "trough_second_order": t_2 / h, "trough_diff_second_order": (t_s - t_2) / h,
                 "max_error_over_A_second_order": float(np.max(np.abs(e - two)) / A),
             })
+        if exact is not None:
             full = exact[i][sel]
             c_n, _, t_n, _ = ref.crest_trough(x, full)
             rows[-1].update({
@@ -550,7 +564,7 @@ def plot_profiles(case, m: Measured, path, *, truncated_too=False, second_order=
     `second_order`)."""
     h, xc = case.depth, _body(case)["x_center"]
     second = second_order_reference(case, m.x, m.times) if second_order else None
-    exact = nonlinear_reference(case, m.x, m.times) if second_order else None
+    exact = nonlinear_reference(case, m.x, m.times) if second_order and nonlinear_applies(case) else None
     fig = _figure(1000, 90 + 230 * len(m.times))
     axes = fig.subplots(len(m.times), 1, squeeze=False)[:, 0]
     for i, (ax, t, eta) in enumerate(zip(axes, m.times, m.profiles)):
@@ -565,6 +579,7 @@ def plot_profiles(case, m: Measured, path, *, truncated_too=False, second_order=
                     color="tab:blue", lw=1.0, label="linear, bed truncated as built")
         if second is not None:
             ax.plot(X, second[i][sel] / h, "-", color="tab:green", lw=1.2, label="second-order theory")
+        if exact is not None:
             ax.plot(X, exact[i][sel] / h, "--", color="tab:purple", lw=1.3, zorder=3,
                     label="fully nonlinear potential flow")
         ax.set_ylabel(r"$\eta/h$")
@@ -710,9 +725,10 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
         metrics["max_diff_second_order"] = max_diff_second_order(metrics["profiles"])
         metrics["max_error_over_A_second_order"] = max(r["max_error_over_A_second_order"]
                                                         for r in metrics["profiles"])
-        metrics["max_diff_nonlinear"] = max_diff_second_order(metrics["profiles"], "nonlinear")
-        metrics["max_error_over_A_nonlinear"] = max(r["max_error_over_A_nonlinear"]
-                                                     for r in metrics["profiles"])
+        if nonlinear_applies(case):
+            metrics["max_diff_nonlinear"] = max_diff_second_order(metrics["profiles"], "nonlinear")
+            metrics["max_error_over_A_nonlinear"] = max(r["max_error_over_A_nonlinear"]
+                                                         for r in metrics["profiles"])
     if shown.times:
         plot_profiles(case, shown, out / "profiles.png", truncated_too=truncated_too,
                       second_order=second_order, title=name)
@@ -735,7 +751,10 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     table = f"### {name}\n\n" + profile_table(metrics["profiles"])
     if second_order:
         table += "\nAgainst second-order theory (the paper's Table 2):\n\n" + second_order_table(metrics["profiles"])
-        table += "\nAgainst fully nonlinear potential flow:\n\n" + nonlinear_table(metrics["profiles"])
+        table += ("\nAgainst fully nonlinear potential flow:\n\n" + nonlinear_table(metrics["profiles"])
+                  if nonlinear_applies(case) else
+                  "\nNo fully nonlinear reference: the tank's contour would need more than "
+                  f"{NONLINEAR_MAX_NODES} points.\n")
     (out / "table.md").write_text(table)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
     return metrics

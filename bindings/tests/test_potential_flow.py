@@ -58,3 +58,14 @@ def test_times_must_increase():
     with pytest.raises(ValueError, match="increasing"):
         fully_nonlinear_moving_bed(X, [0.2, 0.1], shape=ref.gaussian(0.01, BETA), h=H, x_c=0.0,
                                    motion=ref.instantaneous(U), x0=-1.5, length=5.0, dx=0.04)
+
+
+def test_validation_uses_it_where_affordable():
+    # Lee's 7.75 m flume at h / 20 elements would be a 7,800-point contour:
+    # validate leaves the nonlinear reference out there and says so.
+    import os
+    from pathlib import Path
+    from mpe import _core, validation
+    cases = Path(os.environ.get("MPE_SOURCE_DIR", Path(__file__).resolve().parents[2])) / "cases"
+    assert validation.nonlinear_applies(_core.load_case(str(cases / "gaussian_michele.toml"), []))
+    assert not validation.nonlinear_applies(_core.load_case(str(cases / "lee_fr101.toml"), []))
