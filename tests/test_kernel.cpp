@@ -286,3 +286,41 @@ TEST_CASE("pair repulsion parts a close pair to the threshold and leaves the lat
   for (std::size_t i = 0; i < dv.size(); ++i)
     if (i != a && i != b) CHECK(dv[i].norm() == 0.0);
 }
+
+TEST_CASE("the filtered viscosity's interior switch leaves one-sided supports alone", "[operators]") {
+  // A quadratic velocity field on a patch whose edges have one-sided
+  // supports: in the bulk the pair's mean gradient removes it exactly; at
+  // an edge the gradient cannot, and the residue accelerates the particle.
+  // interior = 0.95 drops every particle below 0.95 n0 and its pairs.
+  Patch patch(11, 11);
+  for (std::size_t i = 0; i < patch.r.size(); ++i)
+    for (int j : patch.nb.of(static_cast<long>(i))) patch.n[i] += patch.kernel->w((patch.r[j] - patch.r[i]).norm());
+  std::vector<Vec2> v(patch.r.size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = Vec2(0.01 * patch.r[i].y() * patch.r[i].y(), 0.0);
+  PluginContext c;
+  c.sound_speed = 1.0;
+  c.re = 3.1;
+  auto accel = [&](double interior) {
+    Params p("stabiliser.0");
+    if (interior > 0) p.set("interior", interior);
+    auto s = Registry<Stabiliser>::instance().create("filtered_viscosity", p, c);
+    std::vector<Vec2> a(v.size(), Vec2::Zero());
+    s->add_acceleration(patch.conf(), v, a);
+    return a;
+  };
+  const auto everywhere = accel(0.0), inside = accel(0.95);
+  const double n0 = patch.lattice.n0;
+  double edge = 0, total = 0;
+  Vec2 sum = Vec2::Zero();
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (patch.n[i] < 0.95 * n0) {
+      edge = std::max(edge, everywhere[i].norm());
+      CHECK(inside[i].norm() == 0.0);
+    }
+    total = std::max(total, inside[i].norm());
+    sum += inside[i];
+  }
+  CHECK(edge > 1e-4);                 // what the switch removes
+  CHECK(total > 1e-6);                // it still acts where the support is whole
+  CHECK(sum.norm() < 1e-12 * v.size());  // pair terms stay antisymmetric: momentum
+}

@@ -16,7 +16,10 @@
 // linear field alone where the support is one-sided (surface, slip walls).
 // Pair terms are antisymmetric: momentum is conserved.
 // form = "plain" drops the reconstruction (a Laplacian viscosity on fluid
-// pairs, every scale), for comparison.
+// pairs, every scale), for comparison. interior = beta > 0 leaves out every
+// particle with n_i < beta n0 and its pairs: where the support is one-sided
+// the gradient does not remove a quadratic field's part, and what is left
+// there raised study 2's crests (docs/validation_findings.md).
 #include <vector>
 
 #include "mpe/operators.hpp"
@@ -28,7 +31,8 @@ namespace {
 
 class FilteredViscosity final : public Stabiliser {
  public:
-  FilteredViscosity(double nu, bool reconstruct, bool noslip) : nu_(nu), reconstruct_(reconstruct), noslip_(noslip) {}
+  FilteredViscosity(double nu, bool reconstruct, bool noslip, double interior)
+      : nu_(nu), reconstruct_(reconstruct), noslip_(noslip), interior_(interior) {}
 
   bool uses_velocity_gradient() const override { return reconstruct_; }
 
@@ -40,6 +44,7 @@ class FilteredViscosity final : public Stabiliser {
     const Vec2* const r = conf.position.data();
     const Vec2* const vp = v.data();
     const Kind* const kind = conf.kind.data();
+    const double* const nd = conf.number_density.data();
     const Mat2* const grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_).data() : nullptr;
     Vec2* const out = accel.data();
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
@@ -47,11 +52,13 @@ class FilteredViscosity final : public Stabiliser {
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (kind[i] != Kind::fluid) continue;
+      if (interior_ > 0 && nd[i] < interior_ * n0) continue;
       const double xi = r[i].x(), yi = r[i].y(), ui = vp[i].x(), wi = vp[i].y();
       double sx = 0, sy = 0;
       for (int j : conf.neighbours.of(i)) {
         const bool fluid = kind[j] == Kind::fluid;
         if (!fluid && !noslip_) continue;
+        if (interior_ > 0 && fluid && nd[j] < interior_ * n0) continue;
         const double x = r[j].x() - xi, y = r[j].y() - yi, d2 = x * x + y * y;
         if (!(d2 < re2)) continue;
         double du = vp[j].x() - ui, dw = vp[j].y() - wi;
@@ -72,6 +79,7 @@ class FilteredViscosity final : public Stabiliser {
   double nu_;
   bool reconstruct_;
   bool noslip_;
+  double interior_;
   mutable std::vector<Mat2> grad_;  // scratch, when the configuration has none
 };
 
@@ -82,10 +90,12 @@ MPE_PLUGIN(Stabiliser, filtered_viscosity,
            "artificial shear viscosity on the non-linear part of v: damps particle-scale eddies, not waves",
            {{"coefficient", "0.05", "nu_a / (c r_e) (0..0.2)"},
             {"form", "\"hyper\"", "\"hyper\" (the linear part removed: particle scale only) or \"plain\" (every scale)"},
-            {"walls", "\"slip\"", "\"slip\" (fluid pairs) or \"noslip\" (solid particles with their velocity)"}},
+            {"walls", "\"slip\"", "\"slip\" (fluid pairs) or \"noslip\" (solid particles with their velocity)"},
+            {"interior", "0", "beta: act only where n_i >= beta n0, pairs of such particles (0..1; 0: everywhere)"}},
            [](const mpe::Params& p, const mpe::PluginContext& c) {
              return std::make_unique<mpe::FilteredViscosity>(
                  p.number("coefficient", 0.05, 0.0, 0.2) * c.sound_speed * c.re,
                  p.text("form", "hyper", {"hyper", "plain"}) == "hyper",
-                 p.text("walls", "slip", {"slip", "noslip"}) == "noslip");
+                 p.text("walls", "slip", {"slip", "noslip"}) == "noslip",
+                 p.number("interior", 0.0, 0.0, 1.0));
            })
