@@ -96,9 +96,9 @@ def _validate(case, out_dir, reuse, **kw):
     saved, stamp = Path(out_dir) / "measured.npz", Path(out_dir) / "measured_at.txt"
     before = saved.stat().st_mtime_ns if saved.exists() else None
     m = validate(case, out_dir, reuse=reuse, **kw)
-    if saved.stat().st_mtime_ns != before or not stamp.exists():
-        stamp.write_text(_provenance(Path(case.base_dir)) if saved.stat().st_mtime_ns != before
-                         else "an earlier run")
+    fresh = saved.stat().st_mtime_ns != before
+    if fresh or not stamp.exists():
+        stamp.write_text(_provenance(Path(case.base_dir)) if fresh else "an earlier run")
     m["measured_at"] = stamp.read_text().strip()
     return m
 

@@ -179,8 +179,9 @@ NONLINEAR_MAX_NODES = 3000   # points on the contour: about 3 s a stage on 2 cor
 def nonlinear_applies(case) -> bool:
     """Whether nonlinear_reference is affordable for the case: its contour
     (bed and surface at the elements' length, the walls) within
-    NONLINEAR_MAX_NODES points. Lee's 7.75 m flume at h = 0.04 m is not
-    (7,800 points); the Gaussians of studies 1 and 2 are (1,050 and 1,240)."""
+    NONLINEAR_MAX_NODES points. Lee's 7.75 m flume at paper resolution is
+    not (3,900 points); the Gaussians of studies 1 and 2 are (1,040 and
+    1,240)."""
     x0, x1 = case_x_range(case)
     dx = max(case.depth / 20, 2 * case.l0)
     return 2 * (x1 - x0) / dx + 2 * case.depth / dx <= NONLINEAR_MAX_NODES

@@ -61,7 +61,7 @@ def test_times_must_increase():
 
 
 def test_validation_uses_it_where_affordable():
-    # Lee's 7.75 m flume at h / 20 elements would be a 7,800-point contour:
+    # Lee's 7.75 m flume at paper resolution would be a 3,900-point contour:
     # validate leaves the nonlinear reference out there and says so.
     import os
     from pathlib import Path
