@@ -158,8 +158,8 @@ def study_small_gaussian(source, out, level, threads=None, progress=None, reuse=
     table += (f"\nObserved order of the error against l0 (least squares over the resolutions): "
               f"{summary['order']:.2f} for the max, {summary['order_rms']:.2f} for the rms against linear "
               f"theory; {summary['order_second_order']:.2f} for the max against second-order theory, "
-              f"{summary['order_nonlinear']:.2f} against fully nonlinear potential flow (`mpe.potential_flow`): "
-              f"linear theory leaves out the response's nonlinear part, which does not shrink with l0.\n")
+              f"{summary['order_nonlinear']:.2f} against fully nonlinear potential flow "
+              f"(`mpe.potential_flow`).\n")
     return summary, table
 
 
