@@ -81,7 +81,7 @@ def test_paper_gaussian_against_second_order_theory(paper_gaussian, out):
             assert r[f"{w}_diff_nonlinear"] == pytest.approx(r[f"{w}_mpe"] - r[f"{w}_nonlinear"])
     # Second-order theory and the fully nonlinear solution agree to 0.001 h
     # at T = 1.05 and part by 0.011 h at the T = 6.3 trough (the theory's
-    # remainder; measured 0.0006 and 0.0115 h at h / 20 elements).
+    # remainder; 0.0001 and 0.0110 h at the paper's resolution).
     first, last = rows[0], rows[-1]
     assert abs(first["crest_second_order"] - first["crest_nonlinear"]) < 0.001
     assert 0.008 < last["trough_nonlinear"] - last["trough_second_order"] < 0.015
