@@ -45,6 +45,8 @@ class FilteredViscosity final : public Stabiliser {
     const Vec2* const vp = v.data();
     const Kind* const kind = conf.kind.data();
     const double* const nd = conf.number_density.data();
+    const bool interior = interior_ > 0;  // off by default: the pair loop then never reads nd
+    const double n_min = interior_ * conf.lattice.n0;
     const Mat2* const grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_).data() : nullptr;
     Vec2* const out = accel.data();
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
@@ -52,13 +54,13 @@ class FilteredViscosity final : public Stabiliser {
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (kind[i] != Kind::fluid) continue;
-      if (interior_ > 0 && nd[i] < interior_ * n0) continue;
+      if (interior && nd[i] < n_min) continue;
       const double xi = r[i].x(), yi = r[i].y(), ui = vp[i].x(), wi = vp[i].y();
       double sx = 0, sy = 0;
       for (int j : conf.neighbours.of(i)) {
         const bool fluid = kind[j] == Kind::fluid;
         if (!fluid && !noslip_) continue;
-        if (interior_ > 0 && fluid && nd[j] < interior_ * n0) continue;
+        if (interior && fluid && nd[j] < n_min) continue;
         const double x = r[j].x() - xi, y = r[j].y() - yi, d2 = x * x + y * y;
         if (!(d2 < re2)) continue;
         double du = vp[j].x() - ui, dw = vp[j].y() - wi;
