@@ -166,11 +166,15 @@ def nonlinear_reference(case, x, t):
     times = np.asarray(t, dtype=float)
     x0, x1 = case_x_range(case)
     nodes = _nonlinear(_key(b, "shape"), _key(b, "motion", base_dir=case.base_dir), case.depth,
-                       float(b["x_center"]), case.g, x0, x1, max(case.depth / 20, 2 * case.l0),
+                       float(b["x_center"]), case.g, x0, x1, _nonlinear_dx(case),
                        tuple(np.atleast_1d(times).tolist()))
     x = np.asarray(x, dtype=float)
     eta = np.array([np.interp(x, xn, en) for xn, en in nodes])
     return eta[0] if times.ndim == 0 else eta
+
+
+def _nonlinear_dx(case):
+    return max(case.depth / 20, 2 * case.l0)
 
 
 NONLINEAR_MAX_NODES = 3000   # points on the contour: about 3 s a stage on 2 cores, 0.7 GB of matrices
@@ -183,7 +187,7 @@ def nonlinear_applies(case) -> bool:
     not (3,900 points); the Gaussians of studies 1 and 2 are (1,040 and
     1,240)."""
     x0, x1 = case_x_range(case)
-    dx = max(case.depth / 20, 2 * case.l0)
+    dx = _nonlinear_dx(case)
     return 2 * (x1 - x0) / dx + 2 * case.depth / dx <= NONLINEAR_MAX_NODES
 
 
@@ -642,25 +646,26 @@ def profile_table(rows):
           f"{r['max_error_over_A']:.3f}"] for r in rows])
 
 
-def second_order_table(rows):
-    """The paper's Table 2 form: crest and trough of MPE and second-order
-    theory (eta/h) and their differences (MPE - theory) over h."""
+def _reference_table(rows, key, name, symbol):
+    """Crest and trough of MPE and a reference (eta/h), their differences
+    (MPE - reference) over h and the max profile error, from the `_key`
+    entries of compare_profiles' rows."""
     return markdown_table(
-        ["T", "crest MPE", "crest 2nd order", "Δ crest / h", "trough MPE", "trough 2nd order",
-         "Δ trough / h", "max abs(η − η₂) / A"],
-        [[f"{r['T']:.2f}", f"{r['crest_mpe']:.4f}", f"{r['crest_second_order']:.4f}",
-          f"{r['crest_diff_second_order']:+.4f}", f"{r['trough_mpe']:.4f}", f"{r['trough_second_order']:.4f}",
-          f"{r['trough_diff_second_order']:+.4f}", f"{r['max_error_over_A_second_order']:.3f}"] for r in rows])
+        ["T", "crest MPE", f"crest {name}", "Δ crest / h", "trough MPE", f"trough {name}",
+         "Δ trough / h", f"max abs(η − {symbol}) / A"],
+        [[f"{r['T']:.2f}", f"{r['crest_mpe']:.4f}", f"{r[f'crest_{key}']:.4f}",
+          f"{r[f'crest_diff_{key}']:+.4f}", f"{r['trough_mpe']:.4f}", f"{r[f'trough_{key}']:.4f}",
+          f"{r[f'trough_diff_{key}']:+.4f}", f"{r[f'max_error_over_A_{key}']:.3f}"] for r in rows])
+
+
+def second_order_table(rows):
+    """The paper's Table 2 form, against second-order theory."""
+    return _reference_table(rows, "second_order", "2nd order", "η₂")
 
 
 def nonlinear_table(rows):
     """The same form against fully nonlinear potential flow."""
-    return markdown_table(
-        ["T", "crest MPE", "crest nonlinear", "Δ crest / h", "trough MPE", "trough nonlinear",
-         "Δ trough / h", "max abs(η − η_nl) / A"],
-        [[f"{r['T']:.2f}", f"{r['crest_mpe']:.4f}", f"{r['crest_nonlinear']:.4f}",
-          f"{r['crest_diff_nonlinear']:+.4f}", f"{r['trough_mpe']:.4f}", f"{r['trough_nonlinear']:.4f}",
-          f"{r['trough_diff_nonlinear']:+.4f}", f"{r['max_error_over_A_nonlinear']:.3f}"] for r in rows])
+    return _reference_table(rows, "nonlinear", "nonlinear", "η_nl")
 
 
 def max_diff_second_order(rows, reference="second_order"):
@@ -722,11 +727,12 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     if truncated_too:
         metrics["profiles_truncated_bed"] = compare_profiles(case, shown, truncated=True)
     metrics["max_error_over_A"] = max((r["max_error_over_A"] for r in metrics["profiles"]), default=math.nan)
+    exact = second_order and nonlinear_applies(case)  # compare_profiles added the _nonlinear keys
     if second_order:
         metrics["max_diff_second_order"] = max_diff_second_order(metrics["profiles"])
         metrics["max_error_over_A_second_order"] = max(r["max_error_over_A_second_order"]
                                                         for r in metrics["profiles"])
-        if nonlinear_applies(case):
+        if exact:
             metrics["max_diff_nonlinear"] = max_diff_second_order(metrics["profiles"], "nonlinear")
             metrics["max_error_over_A_nonlinear"] = max(r["max_error_over_A_nonlinear"]
                                                          for r in metrics["profiles"])
@@ -753,7 +759,7 @@ def validate(case, out, *, T=None, profile_interval=None, threads=None, progress
     if second_order:
         table += "\nAgainst second-order theory (the paper's Table 2):\n\n" + second_order_table(metrics["profiles"])
         table += ("\nAgainst fully nonlinear potential flow:\n\n" + nonlinear_table(metrics["profiles"])
-                  if nonlinear_applies(case) else
+                  if exact else
                   "\nNo fully nonlinear reference: the tank's contour would need more than "
                   f"{NONLINEAR_MAX_NODES} points.\n")
     (out / "table.md").write_text(table)
