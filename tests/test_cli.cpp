@@ -93,7 +93,7 @@ TEST_CASE("mpe bench runs and prints its figures, and bad arguments exit 2", "[c
   const std::string out = read(log);
   INFO(out);
   for (const char* s : {"particles", "us·core/particle-step", "speed-up 1 -> 2 threads", "output:",
-                        "neighbours", "pressure gradient"})
+                        "neighbours", "full rebuild (s)", "pressure gradient"})
     CHECK(out.find(s) != std::string::npos);
   CHECK(run("bench " + demo + " --steps 0") == 2);
   CHECK(run("bench " + demo + " --threads 0") == 2);

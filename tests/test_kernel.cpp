@@ -2,6 +2,7 @@
 // pressure gradient (§4) and the plug-in registries.
 #include <catch2/catch.hpp>
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "mpe/boundary.hpp"
@@ -246,7 +247,7 @@ TEST_CASE("every shipped plug-in is registered, and unknown names list the known
   };
   using V = std::vector<std::string>;
   CHECK(names(Registry<Kernel>::instance()) == V{"classic", "third_order", "wendland"});
-  CHECK(names(Registry<NeighbourSearch>::instance()) == V{"kdtree"});
+  CHECK(names(Registry<NeighbourSearch>::instance()) == V{"cell_list", "kdtree"});
   CHECK(names(Registry<Boundary>::instance()) == V{"extrapolated", "wall_particles"});
   CHECK(names(Registry<FreeSurfaceDetector>::instance()) == V{"number_density", "two_criterion"});
   CHECK(names(Registry<SeabedMotion>::instance()) ==
@@ -263,6 +264,52 @@ TEST_CASE("every shipped plug-in is registered, and unknown names list the known
   bad.set("speed", 1.0).set("sped", 2.0);
   REQUIRE_THROWS_WITH(Registry<SeabedMotion>::instance().create("instantaneous", bad, c),
                       Catch::Contains("body.0.motion.sped"));
+}
+
+TEST_CASE("the cell list and the kd-tree list the same pairs, and a query finds exactly the points in reach", "[neighbours]") {
+  // Scattered points, a dense row and one thrown far away (the grid must
+  // widen its cells rather than hold millions of empty ones).
+  unsigned state = 7u;
+  auto uniform = [&state] {
+    state = state * 1103515245u + 12345u;
+    return static_cast<double>((state >> 8) & 0xffff) / 65535.0;
+  };
+  std::vector<Vec2> r;
+  for (int k = 0; k < 3000; ++k) r.emplace_back(2.0 * uniform(), 0.05 * uniform());
+  for (int k = 0; k < 200; ++k) r.emplace_back(0.5 + 0.0005 * k, 0.02);
+  r.emplace_back(50.0, 3.0);
+  PluginContext c;
+  c.l0 = 0.002;
+  c.re = 3.1 * c.l0;
+  const double radius = 3.5 * c.l0;
+  auto tree = Registry<NeighbourSearch>::instance().create("kdtree", Params("neighbours"), c);
+  auto cells = Registry<NeighbourSearch>::instance().create("cell_list", Params("neighbours"), c);
+  NeighbourList a, b;
+  tree->build(r, radius, a);
+  cells->build(r, radius, b);
+  long pairs = 0, differ = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const auto x = a.of(i), y = b.of(i);
+    pairs += static_cast<long>(x.size());
+    differ += !std::equal(x.begin(), x.end(), y.begin(), y.end());
+  }
+  CHECK(pairs > 15000);  // measured 20,166: the test has pairs to get wrong
+  CHECK(differ == 0);
+  // Queries against brute force, including ones reaching past the grid.
+  cells->index(r);
+  for (const Vec2 q : {Vec2(0.55, 0.02), Vec2(-0.003, 0.0), Vec2(2.004, 0.051), Vec2(49.99, 3.0), Vec2(10.0, 1.0)})
+    for (double rad : {0.001, 0.007, 0.03}) {
+      std::vector<int> found, expected;
+      cells->query(q, rad, found);
+      for (std::size_t j = 0; j < r.size(); ++j)
+        if ((r[j] - q).squaredNorm() < rad * rad) expected.push_back(static_cast<int>(j));
+      std::sort(found.begin(), found.end());
+      CHECK(found == expected);
+    }
+  Params bad("neighbours");
+  bad.set("cell", 5.0);
+  REQUIRE_THROWS_WITH(Registry<NeighbourSearch>::instance().create("cell_list", bad, c),
+                      Catch::Contains("neighbours.cell"));
 }
 
 TEST_CASE("pair repulsion parts a close pair to the threshold and leaves the lattice alone", "[operators]") {

@@ -177,8 +177,12 @@ TEST_CASE("neighbour lists hold every pair within r_e while a body moves (refres
   // every step the lists at r^k must still hold every pair closer than r_e,
   // each once, symmetrically. The second scene has two bumps closing on
   // each other (gap 0.012 m, then 0.003 m: pairs between the two bodies).
+  // Both neighbour searches.
+  for (const char* search : {"kdtree", "cell_list"})
   for (int bumps : {1, 2}) {
     Case c = tank(3.1, "staggered", bumps == 1 ? 0.2 : 0.25);
+    c.neighbours.type = search;
+    INFO("neighbour search " << search << ", bumps " << bumps);
     add_bump(c, 0.06, 0.6);
     if (bumps == 2) add_bump(c, 0.121, 0.2);
     Solver s(c);

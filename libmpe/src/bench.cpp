@@ -63,6 +63,14 @@ BenchResult bench_case(const Case& c, const BenchOptions& o) {
     t.builds_per_step = static_cast<double>(m.builds) / o.steps;
     t.refreshes_per_step = static_cast<double>(m.refreshes) / o.steps;
     t.phases = m.phases;
+    std::vector<double> rebuilds;
+    for (int k = 0; k < 5; ++k) {
+      const auto start = clock::now();
+      solver.rebuild_neighbours();
+      rebuilds.push_back(since(start));
+    }
+    std::sort(rebuilds.begin(), rebuilds.end());
+    t.rebuild_seconds = rebuilds[2];
     r.timings.push_back(t);
   }
 
@@ -100,14 +108,15 @@ std::string format_bench(const std::string& name, const BenchResult& r) {
   line("case %s: %zu particles (%zu fluid, %zu wall, %zu dummy, %zu msd), dt = %.3g s\n", name.c_str(), p.total,
        p.fluid, p.wall, p.dummy, p.msd, r.dt);
   line("scene build and settling: %.1f s\n\n", r.setup_seconds);
-  line("| threads | s/step | us·core/particle-step | rebuilds/step | list refreshes/step | neighbours | bodies | viscosity+stabiliser "
-       "| density+surface | pressure gradient |\n");
-  line("|---|---|---|---|---|---|---|---|---|---|\n");
+  line("| threads | s/step | us·core/particle-step | rebuilds/step | list refreshes/step | full rebuild (s) | neighbours | bodies "
+       "| viscosity+stabiliser | density+surface | pressure gradient |\n");
+  line("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& t : r.timings) {
     const auto& f = t.phases;
     const double sum = f.total() > 0 ? f.total() : 1.0;
-    line("| %d | %.4f | %.3f | %.2f | %.2f | %.0f %% | %.0f %% | %.0f %% | %.0f %% | %.0f %% |\n", t.threads, t.seconds_per_step,
-         t.us_core_per_particle_step, t.builds_per_step, t.refreshes_per_step, 100 * f.neighbours / sum, 100 * f.bodies / sum,
+    line("| %d | %.4f | %.3f | %.2f | %.2f | %.4f | %.0f %% | %.0f %% | %.0f %% | %.0f %% | %.0f %% |\n", t.threads,
+         t.seconds_per_step, t.us_core_per_particle_step, t.builds_per_step, t.refreshes_per_step, t.rebuild_seconds,
+         100 * f.neighbours / sum, 100 * f.bodies / sum,
          100 * f.viscosity / sum, 100 * f.density_surface / sum, 100 * f.pressure_gradient / sum);
   }
   if (r.timings.size() > 1) {

@@ -40,7 +40,9 @@ std::string Case::numerics_key() const {
     key += "|" + s.type;
     for (const auto& [k, v] : s.params.values()) key += "|" + k + "=" + to_string(v);
   };
-  for (const PluginSpec* s : {&kernel, &neighbours, &boundary, &free_surface}) plugin(*s);
+  // Not the neighbour search: every search lists the same pairs, sorted
+  // (tests/test_kernel.cpp), so the numbers do not depend on it.
+  for (const PluginSpec* s : {&kernel, &boundary, &free_surface}) plugin(*s);
   for (const PluginSpec& s : stabilisers) plugin(s);
   for (double v : {re_over_l0, min_pressure_weight, gamma, courant, skin_over_l0}) {
     char text[32];

@@ -34,7 +34,7 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
   const long cells = static_cast<long>(cell_start_.size()) - 1;
 
   const int threads = omp_get_max_threads();
-  if (static_cast<int>(candidates_.size()) < threads) candidates_.resize(threads);
+  if (static_cast<int>(candidates_.size()) < threads) candidates_.resize(threads), kept_.resize(threads);
   const double r2 = radius * radius, reach = radius + s * std::sqrt(0.5);
   for (;;) {
     out.index.resize(static_cast<std::size_t>(n) * out.capacity);
@@ -42,6 +42,7 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
 #pragma omp parallel reduction(max : overflow)
     {
       auto& cand = candidates_[omp_get_thread_num()];
+      auto& kept = kept_[omp_get_thread_num()];
 #pragma omp for schedule(dynamic, 16)
       for (long c = 0; c < cells; ++c) {
         const std::uint64_t key = cell_of_[cell_start_[c]].first;
@@ -49,18 +50,23 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
                           y0 + (static_cast<double>(key & 0xffffffffu) + 0.5) * s);
         cand.clear();
         query(centre, reach, cand);
+        if (kept.size() < cand.size()) kept.resize(cand.size());
         for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
           const int i = cell_of_[k].second;
           const Vec2 ri = positions[i];
-          int* dst = out.index.data() + static_cast<std::size_t>(i) * out.capacity;
+          // Branch-free into the thread's buffer (a third of the candidates
+          // are out of reach, at random), then copied to the list.
+          int* buf = kept.data();
           int m = 0;
           for (int j : cand) {
-            if (j == i || (positions[j] - ri).squaredNorm() >= r2) continue;
-            if (m < out.capacity) dst[m] = j;
-            ++m;
+            const double x = positions[j].x() - ri.x(), y = positions[j].y() - ri.y();
+            buf[m] = j;
+            m += (x * x + y * y < r2) & (j != i);
           }
           overflow = std::max(overflow, m > out.capacity ? m : 0);
           out.count[i] = std::min(m, out.capacity);
+          int* dst = out.index.data() + static_cast<std::size_t>(i) * out.capacity;
+          std::copy(buf, buf + out.count[i], dst);
           std::sort(dst, dst + out.count[i]);
         }
       }

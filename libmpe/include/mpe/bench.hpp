@@ -22,6 +22,7 @@ struct BenchTiming {
   double us_core_per_particle_step = 0;
   double builds_per_step = 0;      // neighbour-list rebuilds
   double refreshes_per_step = 0;   // refreshes of the movers' lists alone
+  double rebuild_seconds = 0;      // one full rebuild of the lists (median of 5)
   PhaseSeconds phases;             // of the median block
 };
 

@@ -33,7 +33,7 @@ class NeighbourSearch {
  private:
   std::vector<std::pair<std::uint64_t, int>> cell_of_;  // (cell key, particle), sorted
   std::vector<int> cell_start_;
-  std::vector<std::vector<int>> candidates_;            // per thread
+  std::vector<std::vector<int>> candidates_, kept_;     // per thread
 };
 
 }  // namespace mpe

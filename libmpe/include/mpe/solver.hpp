@@ -62,6 +62,12 @@ class Solver {
   // Listings of the sliding bodies' pairs in their own frames (see update_neighbours).
   long body_pair_listings() const { return body_listings_; }
   const NeighbourList& neighbours() const { return neighbours_; }
+  // Rebuilds every list now, as when the skin is used up (the benchmark
+  // times it; the lists are exact either way, so the numbers do not change).
+  void rebuild_neighbours() {
+    lists_stale_ = true;
+    update_neighbours(particles_.position);
+  }
   const PhaseSeconds& phase_seconds() const { return phases_; }
   void reset_phase_seconds() { phases_ = PhaseSeconds{}; }
   // Largest fluid speed at the end of the last step (m/s).
