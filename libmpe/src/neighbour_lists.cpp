@@ -214,7 +214,11 @@ void Solver::set_up_body_frames() {
 // Per-thread scratch for the refreshes (grows only if the thread count does).
 void Solver::size_scratch() {
   const std::size_t threads = omp_get_max_threads();
-  if (refresh_scratch_.size() < threads) refresh_scratch_.resize(threads), kept_scratch_.resize(threads);
+  if (refresh_scratch_.size() >= threads) return;
+  refresh_scratch_.resize(threads), kept_scratch_.resize(threads);
+  // Room for a query's points: a crowded disk holds a few lists' worth.
+  for (auto& v : refresh_scratch_) v.reserve(8 * static_cast<std::size_t>(neighbours_.capacity));
+  for (auto& v : kept_scratch_) v.reserve(2 * static_cast<std::size_t>(neighbours_.capacity));
 }
 
 // Body b's displacement in the configuration `positions` (its particles

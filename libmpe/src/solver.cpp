@@ -132,6 +132,9 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
   movers_.reserve(n);  // never reallocated in the time loop
   mover_points_.reserve(n);
   mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
+  // Indexed once on every particle, so that its storage never has to grow
+  // for the movers in the time loop (tests/test_allocation.cpp).
+  mover_search_->index(particles_.position);
   set_up_body_frames();
   n_star_.assign(n, 0.0);
 
