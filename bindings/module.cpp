@@ -173,6 +173,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("re_over_l0", &Case::re_over_l0)
       .def_readwrite("dt", &Case::dt)
       .def_readwrite("courant", &Case::courant)
+      .def_readwrite("scheme", &Case::scheme)
       .def_readwrite("skin_over_l0", &Case::skin_over_l0)
       .def_readwrite("lattice", &Case::lattice)
       .def_readwrite("start", &Case::start)

@@ -79,6 +79,7 @@ type = "shifting"
 end = 1.5
 dt = 2e-4
 courant = 0.25
+scheme = "symplectic"
 output_interval = 0.1
 gauge_interval = 0.01
 [output]
@@ -178,6 +179,7 @@ TEST_CASE("case file: a full case gives the expected values", "[case]") {
   CHECK(c.t_end == 1.5);
   CHECK(c.dt == 2e-4);
   CHECK(c.courant == 0.25);
+  CHECK(c.scheme == "symplectic");
   CHECK(c.output_interval == 0.1);
   CHECK(c.gauge_interval == 0.01);
   CHECK(c.fields == std::vector<std::string>{"pressure", "kind"});
@@ -218,6 +220,7 @@ TEST_CASE("case file: defaults are filled", "[case]") {
   CHECK(std::get<double>(c.stabilisers[1].params.values().at("alpha")) == 0.02);
   CHECK(c.dt == 0.0);
   CHECK(c.courant == 0.3);
+  CHECK(c.scheme == "predictor_corrector");
   CHECK(c.output_interval == 0.05);
   CHECK(c.gauge_interval == 0.0);
   CHECK(c.fields == d.fields);
@@ -267,6 +270,8 @@ TEST_CASE("case file: overrides", "[case]") {
   SECTION("overrides are validated like the file") {
     REQUIRE_THROWS_WITH(parse_case(text, {"time.end=-1"}), Contains("time.end") && Contains("(0, 10000]"));
     REQUIRE_THROWS_WITH(parse_case(text, {"physics.nuu=1"}), Contains("unknown key 'physics.nuu'"));
+    REQUIRE_THROWS_WITH(parse_case(text, {"time.scheme=\"verlet\""}),
+                        Contains("time.scheme") && Contains("predictor_corrector") && Contains("symplectic"));
   }
 }
 

@@ -43,3 +43,20 @@ def test_the_seiche_runs_at_the_speed_of_linear_theory():
     assert r["amplitude_end"] == pytest.approx(0.1, abs=0.015)  # hardly damped
     assert waves.linear_omega(math.pi / 0.5, H, sound_speed=5 * math.sqrt(9.81 * H)) \
         == pytest.approx(waves.linear_omega(math.pi / 0.5, H) * (1 - 0.5 / 25), rel=0.002)
+
+
+def test_the_predictor_corrector_step_damps_a_wave_at_first_order_in_dt_and_the_symplectic_one_does_not():
+    # The pressure at r* (method.md §7) makes the step damp an oscillation at
+    # the rate omega^2 dt / 2: for this seiche (k h = 1, h/10, 3 periods,
+    # 1.4 s) about 5 % more of its amplitude at Courant 0.6 than at 0.3.
+    # Measured: 0.0773 and 0.0724 h (-6 %). The symplectic step (pressure at
+    # r^k) has no such term: 0.0767 and 0.0842 h, the rise at 0.6 not yet
+    # understood (docs/validation_findings.md). Bounds halfway to the measured.
+    amp = {}
+    for scheme in ("predictor_corrector", "symplectic"):
+        for courant in (0.3, 0.6):
+            amp[scheme, courant] = waves.seiche_period(
+                H, H / 10, length=math.pi * H, periods=3,
+                overrides=[f"time.courant={courant}", f'time.scheme="{scheme}"'])["amplitude_end"]
+    assert amp["predictor_corrector", 0.6] < 0.97 * amp["predictor_corrector", 0.3]
+    assert amp["symplectic", 0.6] > 1.05 * amp["predictor_corrector", 0.6]

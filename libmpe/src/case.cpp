@@ -35,7 +35,7 @@ void Case::add_tank(double x0, double length, double wall_height) {
 }
 
 std::string Case::numerics_key() const {
-  std::string key = lattice + "|" + momentum_density + "|" + start;
+  std::string key = lattice + "|" + momentum_density + "|" + start + "|" + scheme;
   auto plugin = [&](const PluginSpec& s) {
     key += "|" + s.type;
     for (const auto& [k, v] : s.params.values()) key += "|" + k + "=" + to_string(v);

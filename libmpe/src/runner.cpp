@@ -226,7 +226,7 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   // dt and t_end are the resolved/reached values; what the case asked for is
   // kept alongside (dt_requested = 0 means chosen from the Courant limits).
   j.field("dt", s.dt()).field("dt_requested", c.dt).field("dt_limit", s.dt_limit());
-  j.field("courant", c.courant).field("skin_over_l0", c.skin_over_l0);
+  j.field("courant", c.courant).field("scheme", c.scheme).field("skin_over_l0", c.skin_over_l0);
   j.field("start", c.start).field("settle_time", s.settle_time()).field("settle_damping", s.settle_damping());
   j.field("settle_cache", c.settle_cache).field("relaxed_from_cache", s.relaxed_from_cache());
   j.field("t_end", s.time()).field("t_end_requested", c.t_end);

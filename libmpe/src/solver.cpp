@@ -42,6 +42,9 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
   if (c.sound_speed_factor < 5)
     throw CaseError("'physics.sound_speed_factor' = " + fmt(c.sound_speed_factor) +
                     " is out of range [5, 100] (method.md §3 needs k_c >= 5)");
+  if (c.scheme != "predictor_corrector" && c.scheme != "symplectic")
+    throw CaseError("'time.scheme' = \"" + c.scheme + "\" is not one of: predictor_corrector, symplectic");
+  symplectic_ = c.scheme == "symplectic";
   if (c.start != "hydrostatic" && c.start != "lattice")
     throw CaseError("'scene.start' = \"" + c.start + "\" is not one of: hydrostatic, lattice");
   if (!std::isfinite(c.settle_time)) throw CaseError("'scene.settle_time' must be a number (< 0: auto)");
@@ -118,6 +121,7 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
   body_X_.assign(motions_.size(), 0.0);
   body_u_.assign(motions_.size(), 0.0);
   r_star_.assign(n, Vec2::Zero());
+  r_next_.assign(n, Vec2::Zero());
   v_star_.assign(n, Vec2::Zero());
   accel_.assign(n, Vec2::Zero());
   shift_.assign(n, Vec2::Zero());
@@ -147,7 +151,7 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
       if (evolver_) throw CaseError("only one stabiliser may evolve the number density");
       evolver_ = s.get();
     }
-  r_star_ = particles_.position;  // fixed walls keep these for good
+  r_star_ = r_next_ = particles_.position;  // fixed walls keep these for good
   if (evolver_) {
     // The evolved number density starts from the state the start describes:
     // hydrostatic compression (pressure set by precompress) or none.
@@ -162,7 +166,7 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
   // surface flags of the start (the same whether relaxed now or read back).
   builds_ = refreshes_ = body_listings_ = 0;  // a run's counts start with the run
   neighbours_.capacity = 0;                     // and its lists' capacity (grown as needed)
-  r_star_ = particles_.position;
+  r_star_ = r_next_ = particles_.position;
   update_neighbours(particles_.position);
   pressure_at_predicted(false);
 }
@@ -206,10 +210,10 @@ void Solver::move_bodies(double t_new) {
       const BedShape& f = *shapes_[b];
       const double s = body_origin_[i].x() - case_.bodies[b].x_center;
       const double y_new = f.surface(s - X[b]), y_old = f.surface(s - (X[b] - u[b] * dt_));
-      r_star_[i] = body_origin_[i] + Vec2(0.0, y_new);
+      r_next_[i] = body_origin_[i] + Vec2(0.0, y_new);
       v_star_[i] = Vec2(0.0, (y_new - y_old) / dt_);
     } else {
-      r_star_[i] = body_origin_[i] + Vec2(X[b], 0.0);
+      r_next_[i] = body_origin_[i] + Vec2(X[b], 0.0);
       v_star_[i] = Vec2(u[b], 0.0);
     }
     particles_.velocity[i] = v_star_[i];
@@ -247,11 +251,11 @@ void Solver::step() {
     t = now;
   };
   const double t_new = time_ + dt_;
-  move_bodies(t_new);  // wall velocity over the step, body positions at t^{k+1}
+  move_bodies(t_new);  // wall velocity over the step, body positions at t^{k+1} (r_next_)
   lap(phases_.bodies);
   update_neighbours(particles_.position);
   lap(phases_.neighbours);
-  predictor();                  // 1-2: v*, r*
+  predictor();                  // 1-2: v*, r* (r^k in the symplectic scheme)
   lap(phases_.viscosity);
   update_neighbours(r_star_);   // lists valid at r* (rebuilt if the skin is used up)
   lap(phases_.neighbours);
@@ -263,7 +267,9 @@ void Solver::step() {
   ++steps_;
 }
 
-// 1. v* = v^k + dt [nu lap v + g + a_stab] at r^k;  2. r* = r^k + dt v*.
+// 1. v* = v^k + dt [nu lap v + g + a_stab] at r^k;  2. r* = r^k + dt v*, the
+// bodies at t^{k+1}. The symplectic scheme takes the pressure where the
+// step starts instead: r* = r^k for every particle, walls and bodies at t^k.
 void Solver::predictor() {
   const long n = static_cast<long>(particles_.size());
   const auto& r = particles_.position;
@@ -279,9 +285,12 @@ void Solver::predictor() {
     if (s.get() != fused_) s->add_acceleration(conf, v, accel_);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
-    if (particles_.kind[i] != Kind::fluid) continue;  // walls: set by move_bodies
+    if (particles_.kind[i] != Kind::fluid) {  // walls: velocity set by move_bodies
+      r_star_[i] = symplectic_ ? r[i] : r_next_[i];
+      continue;
+    }
     v_star_[i] = v[i] + dt_ * accel_[i];
-    r_star_[i] = r[i] + dt_ * v_star_[i];
+    r_star_[i] = symplectic_ ? r[i] : r[i] + dt_ * v_star_[i];
   }
 }
 
@@ -418,7 +427,7 @@ void Solver::corrector() {
   // Bodies and walls take their positions at t^{k+1}.
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i)
-    if (particles_.kind[i] != Kind::fluid) r[i] = r_star_[i];
+    if (particles_.kind[i] != Kind::fluid) r[i] = r_next_[i];
 
   const Configuration conf{r, particles_.kind, particles_.number_density, neighbours_, kernel, lattice_};
   for (const auto& s : stabilisers_) {

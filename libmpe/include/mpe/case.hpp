@@ -91,6 +91,11 @@ struct Case {
       {"artificial_viscosity", Params("stabiliser.1").set("alpha", 0.02).set("walls", std::string("slip"))}};
   double dt = 0;                   // s; 0 chooses it from the Courant limits
   double courant = 0.3;            // c dt / l0 when dt is chosen
+  // Where step 3 of method.md §7 takes the pressure: "predictor_corrector"
+  // at r* = r^k + dt v* (method.md), or "symplectic" at r^k with the walls
+  // at t^k (a symplectic Euler step, without the first-order damping of the
+  // other: docs/validation_findings.md).
+  std::string scheme = "predictor_corrector";
   double skin_over_l0 = 0.4;       // neighbour-list skin s / l0 (0: rebuild every step)
   // "staggered": every other row shifted by l0 / 2, the packing this scheme
   // keeps at rest (a square lattice rearranges into it, making noise);

@@ -140,6 +140,8 @@ class Solver {
   std::vector<std::uint8_t> deforming_;  // per body: the bed deforms (1) or the body slides (0)
   // scratch, sized once
   std::vector<Vec2> r_star_, v_star_, accel_, built_at_, shift_;
+  std::vector<Vec2> r_next_;  // walls and bodies at t^{k+1} (move_bodies)
+  bool symplectic_ = false;   // time.scheme
   std::vector<double> n_star_;
   std::vector<Mat2> velocity_gradient_;  // at r^k; empty unless a stabiliser uses it
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
