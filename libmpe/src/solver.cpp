@@ -137,7 +137,8 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
   mover_points_.reserve(n);
   mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
   // Indexed once on every particle, so that its storage never has to grow
-  // for the movers in the time loop (tests/test_allocation.cpp).
+  // for the movers in the time loop (tests/test_allocation.cpp). Never
+  // queried on these points: refresh_lists indexes the movers first.
   mover_search_->index(particles_.position);
   set_up_body_frames();
   n_star_.assign(n, 0.0);
