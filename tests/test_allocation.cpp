@@ -12,6 +12,7 @@
 
 #include "mpe/case.hpp"
 #include "mpe/solver.hpp"
+#include "scenes.hpp"
 
 namespace {
 std::atomic<bool> counting{false};
@@ -40,18 +41,9 @@ TEST_CASE("the time step allocates nothing, through refreshes and rebuilds", "[a
       omp_set_num_threads(threads);
       // Lee's bump started at once at 0.6 m/s in a short tank: the water it
       // pushes uses up its skin every few steps.
-      Case c;
-      c.depth = 0.04;
-      c.l0 = 0.002;
-      c.start = "lattice";
-      c.settle_time = 0;
-      c.add_tank(0.0, 0.2, 0.06);
+      Case c = test::tank(3.1, "staggered", 0.2);
       c.neighbours.type = search;
-      BodySpec b;
-      b.x_center = 0.06;
-      b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
-      b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.6)};
-      c.bodies.push_back(b);
+      test::add_bump(c, 0.06, 0.6);
       Solver s(c);
       for (int k = 0; k < 20; ++k) s.step();  // lists grown to their size, threads started
       const long builds = s.neighbour_builds(), refreshes = s.list_refreshes(), listings = s.body_pair_listings();
