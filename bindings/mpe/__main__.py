@@ -76,8 +76,10 @@ def _studies(args) -> int:
         studies.LEE_FR = args.lee
     out = Path(args.out) if args.out else Path("out") / f"studies_{level}"
     source = Path(args.source).resolve()
+    # Study 6's per-variant records are the data behind its table: kept with the docs.
+    records = Path(args.docs) / "validation" / f"stabilisers_{level}" if args.docs else None
     done = studies.run_studies(source, out, only=args.only, level=level, threads=args.threads,
-                               reuse=args.reuse)
+                               reuse=args.reuse, records=records)
     for name, (_, table) in done.items():
         print(f"## {studies.STUDIES[name][0]}\n\n{table}")
     if args.docs:
@@ -143,7 +145,8 @@ def main(argv=None) -> int:
     s.add_argument("--lee", nargs="+", choices=["101", "082", "089"],
                    help="Froude numbers of the Lee study (default: all three)")
     s.add_argument("--reuse", action="store_true",
-                   help="keep the metrics of runs already in --out for the same case and l0")
+                   help="keep the metrics of runs already in --out for the same case and l0 (study 6: "
+                        "the variants already recorded under DOCS/validation/)")
     s.set_defaults(func=_studies)
 
     w = sub.add_parser("sweep", help="run a grid of cases as Dask tasks, one CSV of their metrics and cost")

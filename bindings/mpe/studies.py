@@ -416,7 +416,14 @@ def soliton_crest(case, times, *, threads=None):
     return out
 
 
-def study_stabilisers(source, out, level, threads=None, progress=None, reuse=False):
+def study_stabilisers(source, out, level, threads=None, progress=None, reuse=False, records=None):
+    """Study 6. Each variant's figures are a record, records/stabiliser_<i>.json
+    (records defaults to out), written as soon as the variant has run, with its
+    overrides and the commit it ran at: the study takes hours, and with
+    `reuse` a record whose overrides match is not run again, so the study can
+    be finished over several sittings (the docs keep the records)."""
+    records = Path(records or out)
+    records.mkdir(parents=True, exist_ok=True)
     full = level == "full"
     variants = STABILISERS if full else [STABILISERS[0], STABILISERS[6]]  # the default, the former default
     still_over = [] if full else ["time.end=0.5"]
@@ -431,9 +438,10 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
     lee_times = [1.0, 1.4] if full else [0.6, 1.0]
     results, rows = {}, []
     for i, (label, over) in enumerate(variants):
-        path = out / f"stabiliser_{i}.json"
-        if reuse and path.exists():
-            r = json.loads(path.read_text())
+        path = records / f"stabiliser_{i}.json"
+        saved = json.loads(path.read_text()) if reuse and path.exists() else {}
+        if saved.get("overrides") == over:
+            r = saved
         else:
             r = {"still": still_water(_case(source, "still_water", still_over + still_relax + over), threads=threads),
                  "rest_body": still_water(_case(source, "rest_semi_ellipse", still_over + over), threads=threads)}
@@ -446,6 +454,7 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
                 r["small"] = None
                 r["small_failed"] = str(e)
             r["soliton"] = soliton_crest(_case(source, "lee_fr101", lee_over + over), lee_times, threads=threads)
+            r.update(label=label, overrides=over, measured_at=_provenance(source))
             path.write_text(json.dumps(r, indent=1))
         results[label] = r
         st, sol, rb = r["still"], r["soliton"], r["rest_body"]
@@ -463,7 +472,7 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
         + [f"Lee Fr 1.01: crest / h at {tt} s (ahead of the bump)" for tt in lee_times], rows)
     table += (f"\nTargets: still water vrms ≤ {t['vrms']}, vmax ≤ {t['vmax']}, |η| ≤ {t['eta']} l0 "
               f"(the 0.5 m × 0.04 m tank, 2 s), the same over a body (`cases/rest_semi_ellipse.toml`: the "
-              "rest tests' semi-ellipse held still at h = 0.03 m, 2 s); study 1 ≤ {t['small']} A at h/40 (here h/{n}). The Lee "
+              f"rest tests' semi-ellipse held still at h = 0.03 m, 2 s); study 1 ≤ {t['small']} A at h/40 (here h/{n}). The Lee "
               "columns are the highest crest a few cm ahead of the bump, the wave still forming: what a "
               "stabiliser takes from the soliton over its run is study 3's height change (4.6-5.8 s).\n")
     _plot_stabilisers(results, lee_times, out / "stabilisers.png")
@@ -608,16 +617,19 @@ STUDIES = {
 }
 
 
-def run_studies(source, out, *, only=None, level="full", threads=None, progress=None, reuse=False):
+def run_studies(source, out, *, only=None, level="full", threads=None, progress=None, reuse=False,
+                records=None):
     """Run the studies into `out` (a directory per run); returns
-    {name: (results, markdown table)} and writes out/<study>.json and .md."""
+    {name: (results, markdown table)} and writes out/<study>.json and .md.
+    `records`: where study 6 keeps its per-variant records (default out)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     done = {}
     for name, (title, fn) in STUDIES.items():
         if only and name not in only:
             continue
-        results, table = fn(Path(source), out, level, threads=threads, progress=progress, reuse=reuse)
+        kw = {"records": records} if name == "stabilisers" else {}
+        results, table = fn(Path(source), out, level, threads=threads, progress=progress, reuse=reuse, **kw)
         done[name] = (results, table)
         (out / f"{name}.md").write_text(f"## {title}\n\n{table}")
         (out / f"{name}.json").write_text(json.dumps(results, indent=1, default=float))
