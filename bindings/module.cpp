@@ -183,6 +183,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("t_end", &Case::t_end)
       .def_readwrite("output_interval", &Case::output_interval)
       .def_readwrite("gauge_interval", &Case::gauge_interval)
+      .def_readwrite("checkpoint_interval", &Case::checkpoint_interval)
+      .def_readwrite("checkpoint_wall_interval", &Case::checkpoint_wall_interval)
       .def_readwrite("fields", &Case::fields)
       .def("add_tank", &Case::add_tank, "x0"_a, "length"_a, "wall_height"_a,
            "Bed, two end walls and water of the case's depth (set depth and l0 first).")
@@ -404,13 +406,14 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("_run",
         [](const Case& c, const std::filesystem::path& out, int threads,
-           std::function<void(py::dict)> progress) {
+           std::function<void(py::dict)> progress, bool resume) {
           std::atomic<bool> stop{false};
           std::optional<py::error_already_set> interrupted;
           RunOptions o;
           o.out_dir = out;
           o.threads = threads;
           o.stop = &stop;
+          o.resume = resume;
           // Called about once a second: the place to notice Ctrl-C and stop cleanly.
           o.progress = [&](const Progress& p) {
             if (PyErr_CheckSignals() != 0) {
@@ -434,8 +437,10 @@ PYBIND11_MODULE(_core, m) {
           return py::dict("steps"_a = r.steps, "dt"_a = r.dt, "t_end"_a = r.t_end,
                           "wall_seconds"_a = r.wall_seconds,
                           "us_per_particle_step"_a = r.us_per_particle_step, "particles"_a = r.particles,
-                          "threads"_a = r.threads, "stopped"_a = r.stopped);
+                          "threads"_a = r.threads, "stopped"_a = r.stopped,
+                          "resumed_from"_a = r.resumed_from >= 0 ? py::object(py::float_(r.resumed_from)) : py::none(),
+                          "checkpoints"_a = r.checkpoints);
         },
-        "case"_a, "out"_a, "threads"_a = 0, "progress"_a = nullptr,
+        "case"_a, "out"_a, "threads"_a = 0, "progress"_a = nullptr, "resume"_a = false,
         "Run a case to its end, writing the VTK series, gauges.csv and run.json into `out`.");
 }

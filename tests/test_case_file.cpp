@@ -272,6 +272,16 @@ TEST_CASE("case file: overrides", "[case]") {
     REQUIRE_THROWS_WITH(parse_case(text, {"physics.nuu=1"}), Contains("unknown key 'physics.nuu'"));
     REQUIRE_THROWS_WITH(parse_case(text, {"time.scheme=\"verlet\""}),
                         Contains("time.scheme") && Contains("predictor_corrector") && Contains("symplectic"));
+    REQUIRE_THROWS_WITH(parse_case(text, {"time.checkpoint_interval=-1"}),
+                        Contains("time.checkpoint_interval") && Contains("[0, 10000]"));
+    REQUIRE_THROWS_WITH(parse_case(text, {"time.checkpoint_wall_interval=\"often\""}),
+                        Contains("time.checkpoint_wall_interval"));
+  }
+  SECTION("checkpoint intervals") {
+    CHECK(parse_case(text).checkpoint_wall_interval == 600);  // a long run checkpoints by default
+    auto c = parse_case(text, {"time.checkpoint_interval=0.5", "time.checkpoint_wall_interval=0"});
+    CHECK(c.checkpoint_interval == 0.5);
+    CHECK(c.checkpoint_wall_interval == 0);
   }
 }
 

@@ -26,9 +26,17 @@ __all__ = [
 ]
 
 
-def run(case, out, threads=0, progress=None):
-    """Run `case` to its end time, writing the VTK series, gauges.csv and
-    run.json into the directory `out`; returns the run summary (dict).
+def run(case, out, threads=0, progress=None, resume=False):
+    """Run `case` to its end time, writing the VTK series, gauges.csv,
+    run.json and checkpoint.bin into the directory `out`; returns the run
+    summary (dict).
+
+    resume: continue the run in `out` from its checkpoint.bin (written at
+    the end, when stopped, and at case.checkpoint_interval s of flow and
+    case.checkpoint_wall_interval s of wall time): the same case, perhaps
+    with a later t_end, gives the numbers of a run that never stopped, bit
+    for bit at the same thread count; its frames and gauge rows up to the
+    checkpoint are kept.
 
     progress: None shows a bar on a terminal or in Jupyter (nothing when
     output is redirected); True always shows it, False never; a callable gets
@@ -47,7 +55,7 @@ def run(case, out, threads=0, progress=None):
     else:
         callback = None
     try:
-        summary = _run(case, str(out), threads, callback)
+        summary = _run(case, str(out), threads, callback, resume)
     except BaseException:
         if bar is not None:
             bar.close()  # keeps the last line drawn, ends it

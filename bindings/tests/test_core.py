@@ -279,3 +279,27 @@ def test_ctrl_c_while_the_scene_relaxes_stops_at_once_and_writes_nothing(tmp_pat
         assert proc.wait(timeout=30) == 42, call
         assert time.time() - sent < 15
         assert not out.exists()
+
+
+def test_a_run_resumed_from_its_checkpoint_is_the_whole_run(tmp_path):
+    def case(t_end):
+        c = small_tank()
+        c.settle_time = 0
+        c.start = "lattice"
+        c.t_end = t_end
+        c.output_interval = 0.01
+        c.add_gauge("mid", 0.15)
+        return c
+
+    mpe.run(case(0.03), tmp_path / "whole", threads=1, progress=False)
+    first = mpe.run(case(0.015), tmp_path / "parts", threads=1, progress=False)
+    assert first["resumed_from"] is None and first["checkpoints"] == 1
+    again = mpe.run(case(0.03), tmp_path / "parts", threads=1, progress=False, resume=True)
+    assert again["resumed_from"] == pytest.approx(0.015, abs=1e-3)
+    assert (tmp_path / "whole" / "gauges.csv").read_bytes() == (tmp_path / "parts" / "gauges.csv").read_bytes()
+    whole, parts = mpe.open_run(tmp_path / "whole"), mpe.open_run(tmp_path / "parts")
+    assert np.array_equal(whole.frame(len(whole) - 1).points, parts.frame(len(parts) - 1).points)
+    with pytest.raises(mpe.CaseError, match="another scene or numerics"):
+        other = case(0.03)
+        other.nu = 2e-6
+        mpe.run(other, tmp_path / "parts", threads=1, progress=False, resume=True)

@@ -1,6 +1,7 @@
 // mpe: the command line. Its arguments, exit statuses and output layout are a
 // contract other tools rely on:
-//   0 success, 1 the run failed, 2 bad case or bad argument, 130 stopped by a signal.
+//   0 success, 1 the run failed, 2 bad case or bad argument, 128 + the signal's
+//   number when stopped by one (130 SIGINT, 143 SIGTERM).
 #include <signal.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 
 #include "mpe/bench.hpp"
 #include "mpe/case_file.hpp"
+#include "mpe/checkpoint.hpp"
 #include "mpe/error.hpp"
 #include "mpe/runner.hpp"
 
@@ -30,9 +32,15 @@ namespace {
 
 // Lock-free, so setting it from a signal handler is safe.
 std::atomic<bool> stop_requested{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
+std::atomic<int> stop_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free);
 
-extern "C" void on_signal(int) { stop_requested.store(true); }
+extern "C" void on_signal(int sig) {
+  stop_signal.store(sig);
+  stop_requested.store(true);
+}
+
+int stopped_status() { return 128 + (stop_signal.load() ? stop_signal.load() : SIGINT); }
 
 void install_handlers() {
   struct sigaction sa {};
@@ -46,6 +54,7 @@ void install_handlers() {
 
 const char* usage =
     "usage: mpe run CASE.toml [--out DIR] [--set key=value ...] [--threads N]\n"
+    "       mpe run --resume DIR [--set key=value ...] [--threads N]\n"
     "       mpe bench [CASE.toml] [--steps N] [--blocks N] [--threads 1,2] [--set key=value ...]\n"
     "       mpe --version\n"
     "       mpe --help\n"
@@ -56,6 +65,10 @@ const char* usage =
     "                     --set time.end=1.5 --set body.0.motion.speed=0.7\n"
     "                     (value in TOML syntax, bare words are strings; repeatable)\n"
     "  --threads N        OpenMP threads (default: the OpenMP default)\n"
+    "  --resume DIR       continue the run in DIR from its checkpoint.bin, with the\n"
+    "                     case file and --set values it was started with, then the\n"
+    "                     --set values given now (e.g. a later time.end); with a\n"
+    "                     CASE.toml, that case and only the --set values given now\n"
     "\n"
     "  bench              time N steps (default 200) of a case (default\n"
     "                     cases/lee_fr101.toml, the paper-resolution Lee case) after its\n"
@@ -63,8 +76,11 @@ const char* usage =
     "                     and 2); prints the median block's us·core per particle-step,\n"
     "                     the speed-up, each phase's share and the output's share\n"
     "\n"
-    "Writes DIR/particles_NNNNNN.vtp, DIR/particles.pvd, DIR/gauges.csv, DIR/run.json.\n"
-    "Ctrl-C or SIGTERM stops cleanly after the current step (exit status 130).\n"
+    "Writes DIR/particles_NNNNNN.vtp, DIR/particles.pvd, DIR/gauges.csv, DIR/run.json and\n"
+    "DIR/checkpoint.bin (at its end, when stopped, and at time.checkpoint_interval and\n"
+    "time.checkpoint_wall_interval, default every 600 s of wall time).\n"
+    "Ctrl-C or SIGTERM stops cleanly after the current step, with a last frame and a\n"
+    "checkpoint (exit status 130 and 143).\n"
     "Exit status: 0 success, 1 run failed, 2 bad case or argument.\n";
 
 struct BadArgument {
@@ -72,8 +88,9 @@ struct BadArgument {
 };
 
 struct Args {
-  fs::path case_file;
+  fs::path case_file;  // empty with --resume alone
   std::optional<fs::path> out;
+  std::optional<fs::path> resume;
   std::vector<std::string> overrides;
   int threads = 0;
 };
@@ -119,6 +136,9 @@ Args parse_run(const std::vector<std::string>& args) {
     } else if (auto v = option_value("--out")) {
       if (v->empty()) throw BadArgument{"--out expects a directory"};
       a.out = *v;
+    } else if (auto v = option_value("--resume")) {
+      if (v->empty()) throw BadArgument{"--resume expects a run directory"};
+      a.resume = *v;
     } else if (auto v = option_value("--threads")) {
       a.threads = parse_integer("--threads", *v, 0, 4096, " (0: OpenMP default)");
     } else if (auto v = option_value("--set")) {
@@ -126,7 +146,7 @@ Args parse_run(const std::vector<std::string>& args) {
       a.overrides.push_back(*v);
       // "--set a=1 b=2": further key=value words belong to the same --set.
       while (i + 1 < args.size() && args[i + 1].rfind("-", 0) != 0 &&
-             args[i + 1].find('=') != std::string::npos && have_case) {
+             args[i + 1].find('=') != std::string::npos && (have_case || a.resume)) {
         a.overrides.push_back(args[++i]);
       }
     } else if (arg.size() > 1 && arg[0] == '-') {
@@ -138,7 +158,10 @@ Args parse_run(const std::vector<std::string>& args) {
       throw BadArgument{"unexpected argument '" + arg + "' (one case file per run)"};
     }
   }
-  if (!have_case) throw BadArgument{"missing case file (usage: mpe run CASE.toml ...)"};
+  if (!have_case && !a.resume)
+    throw BadArgument{"missing case file (usage: mpe run CASE.toml ... or mpe run --resume DIR)"};
+  if (a.resume && a.out && fs::path(*a.out) != *a.resume)
+    throw BadArgument{"--resume continues the run in its own directory: give no --out"};
   return a;
 }
 
@@ -153,14 +176,26 @@ std::string format_seconds(double s) {
   return buf;
 }
 
-int run(const Args& a) {
+int run(Args a) {
   std::error_code ec;
+  if (a.resume && a.case_file.empty()) {
+    // The case as the run was started, then what is set now.
+    const mpe::Checkpoint k = mpe::read_checkpoint(*a.resume / "checkpoint.bin");
+    if (k.case_file.empty())
+      throw BadArgument{"the checkpoint in '" + a.resume->string() +
+                        "' was not written by `mpe run`: give the case (mpe run CASE.toml --resume DIR)"};
+    a.case_file = k.case_file;
+    a.overrides.insert(a.overrides.begin(), k.overrides.begin(), k.overrides.end());
+  }
   if (!fs::is_regular_file(a.case_file, ec))
     throw BadArgument{"case file '" + a.case_file.string() + "' not found"};
   const mpe::Case c = mpe::load_case(a.case_file, a.overrides);
 
   mpe::RunOptions options;
-  options.out_dir = a.out ? *a.out : fs::path("out") / a.case_file.stem();
+  options.out_dir = a.resume ? *a.resume : a.out ? *a.out : fs::path("out") / a.case_file.stem();
+  options.resume = a.resume.has_value();
+  options.case_file = fs::absolute(a.case_file, ec).string();
+  options.overrides = a.overrides;
   options.threads = a.threads;
   options.stop = &stop_requested;
 
@@ -201,21 +236,23 @@ int run(const Args& a) {
   } catch (const mpe::Stopped& e) {
     close_line();
     std::fprintf(stderr, "mpe: %s: %s; nothing written\n", c.name.c_str(), e.what());
-    return 130;
+    return stopped_status();
   } catch (...) {
     close_line();
     throw;
   }
   close_line();
 
+  char resumed[48] = "";
+  if (s.resumed_from >= 0) std::snprintf(resumed, sizeof resumed, ", resumed at t = %.6g s", s.resumed_from);
   std::printf(
-      "mpe: %s: %zu particles, %ld steps, dt = %.3g s, t = %.6g s, %.1f s wall, %.3g "
+      "mpe: %s: %zu particles, %ld steps, dt = %.3g s, t = %.6g s%s, %.1f s wall, %.3g "
       "us/particle-step (%d threads), output %s%s\n",
-      c.name.c_str(), s.particles, s.steps, s.dt, s.t_end, s.wall_seconds,
+      c.name.c_str(), s.particles, s.steps, s.dt, s.t_end, resumed, s.wall_seconds,
       s.us_per_particle_step, s.threads, options.out_dir.string().c_str(),
-      s.stopped ? " (stopped early)" : "");
+      s.stopped ? " (stopped early; continue with mpe run --resume DIR)" : "");
   std::fflush(stdout);
-  return s.stopped ? 130 : 0;
+  return s.stopped ? stopped_status() : 0;
 }
 
 int bench(const std::vector<std::string>& args) {

@@ -57,6 +57,8 @@
 //   scheme = "predictor_corrector"  # pressure at r* (method.md §7) | "symplectic": at r^k
 //   output_interval = 0.05        # s between VTK frames, [0, 1e4]; 0 = first and last only
 //   gauge_interval = 0.0          # s between gauge samples, [0, 1e4]; 0 = every step
+//   checkpoint_interval = 0.0     # s of flow between checkpoints, [0, 1e4]; 0 = none
+//   checkpoint_wall_interval = 600  # s of wall time between checkpoints, [0, 1e6]; 0 = none
 //
 //   [output]
 //   fields = ["velocity", "pressure", "number_density", "kind", "free_surface"]
@@ -370,13 +372,16 @@ void read_numerics(const toml::table& root, Case& c) {
 }
 
 void read_time(const toml::table& t, Case& c) {
-  Params p = fixed_section(t, "time", {"end", "dt", "courant", "scheme", "output_interval", "gauge_interval"});
+  Params p = fixed_section(t, "time", {"end", "dt", "courant", "scheme", "output_interval", "gauge_interval",
+                                             "checkpoint_interval", "checkpoint_wall_interval"});
   c.t_end = ranged(p, "end", std::nullopt, 0, kBig, true, false);
   c.dt = ranged(p, "dt", c.dt, 0, 1e-3, false, true);  // method.md §7: dt < 1e-3 s
   c.courant = ranged(p, "courant", c.courant, 0, 1, true, true);
   c.scheme = p.text("scheme", c.scheme, {"predictor_corrector", "symplectic"});
   c.output_interval = p.number("output_interval", c.output_interval, 0, kBig);
   c.gauge_interval = p.number("gauge_interval", c.gauge_interval, 0, kBig);
+  c.checkpoint_interval = p.number("checkpoint_interval", c.checkpoint_interval, 0, kBig);
+  c.checkpoint_wall_interval = p.number("checkpoint_wall_interval", c.checkpoint_wall_interval, 0, 1e6);
   p.check_all_used();
 }
 

@@ -15,6 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -61,7 +64,13 @@ void write_atomically(const fs::path& file, const std::string& text) {
 
 }  // namespace
 
-VtkSeries::VtkSeries(fs::path dir, std::vector<std::string> fields)
+namespace {
+// The time printed in a file (%.12g or %.9g) read back as the same step's:
+// within a relative 1e-9.
+bool at_or_before(double t, double limit) { return t <= limit + 1e-9 * std::max(1.0, std::abs(limit)); }
+}  // namespace
+
+VtkSeries::VtkSeries(fs::path dir, std::vector<std::string> fields, std::optional<double> resume_at)
     : dir_(std::move(dir)) {
   // Validate before touching the disk: a bad case writes nothing.
   for (const auto& f : fields) {
@@ -73,6 +82,20 @@ VtkSeries::VtkSeries(fs::path dir, std::vector<std::string> fields)
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) throw RunError("cannot create output directory '" + dir_.string() + "': " + ec.message());
+  if (!resume_at) return;
+  std::ifstream in(dir_ / "particles.pvd");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string xml = text.str();
+  static const std::regex entry(R"re(<DataSet timestep="([^"]*)"[^>]*file="([^"]*)")re");
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), entry); it != std::sregex_iterator(); ++it) {
+    const double t = std::strtod((*it)[1].str().c_str(), nullptr);
+    // Frames are numbered in order: a later number would be written again.
+    if (!at_or_before(t, *resume_at) || (*it)[2].str() != frame_name(times_.size())) break;
+    times_.push_back(t);
+    files_.push_back((*it)[2].str());
+  }
+  write_collection();  // the later frames no longer listed
 }
 
 void VtkSeries::write(const Particles& p, double time) {
@@ -143,14 +166,21 @@ void VtkSeries::write(const Particles& p, double time) {
 
   const std::string name = frame_name(times_.size());
   const fs::path file = dir_ / name;
+  // Written aside and renamed: a frame file is whole or absent, whenever
+  // the run is killed.
+  fs::path tmp = file;
+  tmp += ".tmp";
   vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetFileName(file.c_str());
+  writer->SetFileName(tmp.c_str());
   writer->SetInputData(poly);
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();  // raw binary: a third smaller than base64
   writer->SetCompressorTypeToZLib();
   writer->SetHeaderTypeToUInt64();  // large frames overflow 32-bit block sizes
   if (writer->Write() != 1) throw RunError("cannot write VTK frame '" + file.string() + "'");
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) throw RunError("cannot rename '" + tmp.string() + "' to '" + file.string() + "': " + ec.message());
 
   // Only a complete frame enters the collection.
   times_.push_back(time);
@@ -192,22 +222,39 @@ std::string csv_cell(const std::string& s) {
 }
 }  // namespace
 
-GaugeTable::GaugeTable(const fs::path& file, const std::vector<std::string>& names)
+GaugeTable::GaugeTable(const fs::path& file, const std::vector<std::string>& names,
+                       std::optional<double> resume_at)
     : impl_(new Impl) {
   impl_->columns = names.size();
   impl_->path = file.string();
-  impl_->file = std::fopen(file.c_str(), "w");
-  if (!impl_->file) {
-    delete impl_;
-    throw RunError("cannot write gauge table '" + file.string() + "'");
-  }
   std::string header = "t";
   for (const auto& n : names) {
     header += ',';  // (separate appends dodge a GCC 12 -Wrestrict false positive)
     header += csv_cell(n);
   }
-  std::fprintf(impl_->file, "%s\n", header.c_str());
-  std::fflush(impl_->file);
+  std::string kept = header + "\n";
+  if (resume_at) {
+    std::ifstream in(file);
+    std::string line;
+    if (!std::getline(in, line) || line != header) {
+      delete impl_;
+      throw CaseError("gauge table '" + file.string() + "' has the gauges '" + line +
+                      "', the case '" + header + "': resume with the gauges the run was started with");
+    }
+    while (std::getline(in, line) && at_or_before(std::strtod(line.c_str(), nullptr), *resume_at))
+      kept += line + "\n";
+  }
+  try {
+    write_atomically(file, kept);
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+  impl_->file = std::fopen(file.c_str(), "a");
+  if (!impl_->file) {
+    delete impl_;
+    throw RunError("cannot write gauge table '" + file.string() + "'");
+  }
 }
 
 GaugeTable::~GaugeTable() {

@@ -13,6 +13,7 @@
 #include <system_error>
 #include <vector>
 
+#include "mpe/checkpoint.hpp"
 #include "mpe/error.hpp"
 #include "mpe/gauge.hpp"
 #include "mpe/output.hpp"
@@ -182,7 +183,8 @@ void write_rects(Json& j, const std::string& k, const std::vector<Rect>& rects) 
 struct RunRecord {
   long steps = 0;
   double wall_seconds = 0, step_seconds = 0, us_per_particle_step = 0;
-  int threads = 1, frames = 0;
+  int threads = 1, frames = 0, checkpoints = 0;
+  double resumed_from = -1, checkpoint_time = -1;
   bool stopped = false;
   std::optional<std::string> failure;
 };
@@ -231,6 +233,8 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   j.field("settle_cache", c.settle_cache).field("relaxed_from_cache", s.relaxed_from_cache());
   j.field("t_end", s.time()).field("t_end_requested", c.t_end);
   j.field("output_interval", c.output_interval).field("gauge_interval", c.gauge_interval);
+  j.field("checkpoint_interval", c.checkpoint_interval)
+      .field("checkpoint_wall_interval", c.checkpoint_wall_interval);
   j.key("fields").begin_array();
   for (const auto& f : c.fields) j.value(f);
   j.end_array();
@@ -263,6 +267,10 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
       .field("pressure_gradient", ph.pressure_gradient).end_object();
   j.field("max_fluid_speed", s.max_fluid_speed());
   j.field("frames", r.frames);
+  // This process's part of the run: steps, frames and wall time count from the resume.
+  if (r.resumed_from >= 0) j.field("resumed_from", r.resumed_from);
+  j.field("checkpoints", r.checkpoints);
+  if (r.checkpoint_time >= 0) j.field("checkpoint_time", r.checkpoint_time);
   j.field("stopped", r.stopped);
   j.field("failed", r.failure.has_value());
   if (r.failure) j.field("error", *r.failure);
@@ -292,7 +300,10 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
   // scene relaxes, before anything is written.
   const auto relax_start = clock::now();
   auto last_relax_report = relax_start;
-  Solver solver(c, [&](double relaxed, double duration) {
+  const fs::path checkpoint_file = options.out_dir / "checkpoint.bin";
+  std::optional<Checkpoint> from;
+  if (options.resume) from = read_checkpoint(checkpoint_file);
+  auto relaxation_poll = [&](double relaxed, double duration) {
     const auto now = clock::now();
     if (options.progress && now - last_relax_report >= std::chrono::seconds(1)) {
       last_relax_report = now;
@@ -305,15 +316,25 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
       options.progress(pr);
     }
     return !(options.stop && options.stop->load());
-  });
+  };
+  std::string gauge_text;
+  for (const GaugeSpec& g : c.gauges) gauge_text += g.name + "@" + to_string(Params::Value(g.x)) + "/" + g.rule + ";";
+  if (from && from->gauges != gauge_text)
+    throw CaseError("the run in '" + options.out_dir.string() + "' has the gauges '" + from->gauges +
+                    "', the case '" + gauge_text + "' (name@x/rule): resume with the gauges it was started with");
+  std::unique_ptr<Solver> built = from ? std::make_unique<Solver>(c, *from) : std::make_unique<Solver>(c, relaxation_poll);
+  Solver& solver = *built;
+  from.reset();  // its arrays are the solver's now
   const Particles& p = solver.particles();
+  const std::optional<double> resume_at =
+      options.resume ? std::optional<double>(solver.time()) : std::nullopt;
 
   const std::vector<WaveGauge> gauges = make_gauges(c, solver.gauge_offset());
   std::vector<std::string> names;
   for (const WaveGauge& g : gauges) names.push_back(g.name());
 
   // Unknown output fields are a CaseError here, still before the directory exists.
-  VtkSeries series(options.out_dir, c.fields);
+  VtkSeries series(options.out_dir, c.fields, resume_at);
   std::unique_ptr<GaugeTable> table;
   std::vector<std::optional<double>> readings(gauges.size());
   auto sample = [&] {
@@ -321,20 +342,35 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
     table->add(solver.time(), readings);
   };
   if (!gauges.empty()) {
-    table = std::make_unique<GaugeTable>(options.out_dir / "gauges.csv", names);
-    sample();
+    table = std::make_unique<GaugeTable>(options.out_dir / "gauges.csv", names, resume_at);
+    if (!resume_at) sample();
   }
-  series.write(p, solver.time());
-  long last_frame_step = solver.steps();
+  long last_frame_step = -1;
+  if (!resume_at) series.write(p, solver.time());
+  if (series.last_time() && std::abs(*series.last_time() - solver.time()) <= 1e-9 * std::max(1.0, solver.time()))
+    last_frame_step = solver.steps();
 
   const std::size_t total = solver.counts().total;
   RunRecord record;
   record.threads = threads;
-  Cadence frames{c.output_interval}, samples{c.gauge_interval};
+  if (resume_at) record.resumed_from = *resume_at;
+  Cadence frames{c.output_interval}, samples{c.gauge_interval}, checkpoints{c.checkpoint_interval};
   const double t_start = solver.time();
+  if (resume_at)  // where the run that wrote the checkpoint had them
+    for (Cadence* k : {&frames, &samples, &checkpoints}) k->due(t_start);
   const auto loop_start = clock::now();
-  auto last_report = loop_start;
+  auto last_report = loop_start, last_checkpoint = loop_start;
   clock::duration in_step{};
+  auto save_checkpoint = [&] {
+    Checkpoint k = solver.checkpoint();
+    k.case_file = options.case_file;
+    k.overrides = options.overrides;
+    k.gauges = gauge_text;
+    write_checkpoint(checkpoint_file, k);
+    ++record.checkpoints;
+    record.checkpoint_time = solver.time();
+    last_checkpoint = clock::now();
+  };
 
   auto finish = [&] {
     record.wall_seconds = std::chrono::duration<double>(clock::now() - loop_start).count();
@@ -360,6 +396,11 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
         series.write(p, t);
         last_frame_step = solver.steps();
       }
+      // After the step's gauges and frame: a resume keeps what is written up to here.
+      if (checkpoints.due(t) ||
+          (c.checkpoint_wall_interval > 0 &&
+           std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= c.checkpoint_wall_interval))
+        save_checkpoint();
 
       if (options.progress && t1 - last_report >= std::chrono::seconds(1)) {
         last_report = t1;
@@ -378,11 +419,13 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
         break;
       }
     }
-    // The final state, once (not again if the last step already wrote it).
+    // The final state, once (not again if the last step already wrote it),
+    // and a checkpoint of it, to continue from (a longer end time, or after a stop).
     if (solver.steps() != last_frame_step) series.write(p, solver.time());
+    if (record.checkpoint_time != solver.time()) save_checkpoint();
   } catch (const std::exception& e) {
-    // Keep whatever was written and say why the run ended; no frame of a
-    // broken state.
+    // Keep whatever was written and say why the run ended; no frame or
+    // checkpoint of a broken state (the last checkpoint stays).
     finish();
     record.failure = e.what();
     try {
@@ -404,6 +447,8 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
   summary.particles = total;
   summary.threads = threads;
   summary.stopped = record.stopped;
+  summary.resumed_from = record.resumed_from;
+  summary.checkpoints = record.checkpoints;
   return summary;
 }
 

@@ -28,7 +28,9 @@ Solver::~Solver() = default;
 
 Solver::Solver(const Case& c, const RelaxationPoll& poll) : Solver(c, false, poll) {}
 
-Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : case_(c) {
+Solver::Solver(const Case& c, const Checkpoint& from) : Solver(c, false, {}, &from) {}
+
+Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, const Checkpoint* from) : case_(c) {
   if (!(c.l0 > 0)) throw CaseError("'scene.l0' must be > 0");
   if (!(c.depth > 0)) throw CaseError("'scene.depth' must be > 0");
   if (c.fluid.empty()) throw CaseError("the scene has no fluid region ('scene.fluid' or 'scene.tank')");
@@ -112,10 +114,20 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
   const double gravity_time = std::sqrt(c.depth / c.g);
   settle_time_ = c.settle_time >= 0 ? c.settle_time : 20 * gravity_time;
   settle_damping_ = c.settle_damping > 0 ? c.settle_damping : gravity_time;
-  if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating)
+  if (from)  // what the run was built with, not calibrated again
+    surface_offset_ = from->surface_offset, gauge_offset_ = from->gauge_offset;
+  else if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating)
     std::tie(surface_offset_, gauge_offset_) = surface_calibration(*this);
 
   build_scene();
+  fingerprint_ = compute_fingerprint();
+  if (from && (from->fingerprint != fingerprint_ || from->position.size() != particles_.size()))
+    throw CaseError("the checkpoint was written from another scene or numerics (" +
+                    std::to_string(from->position.size()) + " particles against " +
+                    std::to_string(particles_.size()) +
+                    " here, or another geometry, l0, physics, plug-in, time step or body): resume with "
+                    "the case and the --set values it was run with (only the end time, output, gauges "
+                    "and checkpoint intervals may change)");
 
   const std::size_t n = particles_.size();
   body_X_.assign(motions_.size(), 0.0);
@@ -162,14 +174,35 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll) : ca
             lattice_.n0 / case_.rho *
             density_from_pressure(particles_.pressure[i], case_.rho, context_.sound_speed, case_.gamma);
   }
-  if (settle_time_ > 0) relax(poll);
+  if (from) {
+    particles_.position = from->position, particles_.velocity = from->velocity;
+    particles_.pressure = from->pressure, particles_.number_density = from->number_density;
+    particles_.free_surface = from->free_surface;
+    time_ = from->time, steps_ = from->steps;
+  } else if (settle_time_ > 0) {
+    relax(poll);
+  }
   // The state at t = 0: lists built afresh, number density, pressure and
   // surface flags of the start (the same whether relaxed now or read back).
+  // A checkpoint's lists are built afresh too, but it keeps the n, p and
+  // surface flags its step left: the next step reads them before it makes
+  // its own.
   builds_ = refreshes_ = body_listings_ = 0;  // a run's counts start with the run
   neighbours_.capacity = 0;                     // and its lists' capacity (grown as needed)
   r_star_ = r_next_ = particles_.position;
   update_neighbours(particles_.position);
-  pressure_at_predicted(false);
+  if (!from) pressure_at_predicted(false);
+}
+
+Checkpoint Solver::checkpoint() const {
+  Checkpoint c;
+  c.fingerprint = fingerprint_;
+  c.time = time_, c.steps = steps_;
+  c.surface_offset = surface_offset_, c.gauge_offset = gauge_offset_;
+  c.position = particles_.position, c.velocity = particles_.velocity;
+  c.pressure = particles_.pressure, c.number_density = particles_.number_density;
+  c.free_surface = particles_.free_surface;
+  return c;
 }
 
 // near_ of particle i: its list cut to r < r_e at r, for the passes of one

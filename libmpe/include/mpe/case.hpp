@@ -120,6 +120,12 @@ struct Case {
   double t_end = 1.0;              // s
   double output_interval = 0.05;   // s between VTK frames (0: none but the first and last)
   double gauge_interval = 0;       // s between gauge samples (0: every step)
+  // Checkpoints (checkpoint.hpp), DIR/checkpoint.bin replaced each time:
+  // every checkpoint_interval s of flow (0: none) and every
+  // checkpoint_wall_interval s of wall time (0: none); a run also writes one
+  // at its end and when stopped.
+  double checkpoint_interval = 0;
+  double checkpoint_wall_interval = 600;
   std::vector<std::string> fields{"velocity", "pressure", "number_density", "kind",
                                   "free_surface"};
   std::vector<GaugeSpec> gauges;

@@ -15,7 +15,14 @@ namespace mpe {
 class VtkSeries {
  public:
   // fields: any of velocity, pressure, number_density, kind, free_surface.
-  VtkSeries(std::filesystem::path dir, std::vector<std::string> fields);
+  // resume_at: continue the series in dir, keeping the frames its
+  // particles.pvd lists up to that time (s) and dropping the later ones.
+  VtkSeries(std::filesystem::path dir, std::vector<std::string> fields,
+            std::optional<double> resume_at = std::nullopt);
+  // Time of the last frame (s), if any.
+  std::optional<double> last_time() const {
+    return times_.empty() ? std::nullopt : std::optional<double>(times_.back());
+  }
   void write(const Particles& p, double time);
   int frames() const { return static_cast<int>(times_.size()); }
 
@@ -31,7 +38,10 @@ class VtkSeries {
 // no valid reading. Flushed on every row.
 class GaugeTable {
  public:
-  GaugeTable(const std::filesystem::path& file, const std::vector<std::string>& names);
+  // resume_at: continue the table in file, keeping its rows up to that
+  // time (s); throws CaseError if its gauges are not `names`.
+  GaugeTable(const std::filesystem::path& file, const std::vector<std::string>& names,
+             std::optional<double> resume_at = std::nullopt);
   ~GaugeTable();
   GaugeTable(const GaugeTable&) = delete;  // owns an open file
   GaugeTable& operator=(const GaugeTable&) = delete;

@@ -3,6 +3,8 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "mpe/case.hpp"
 
@@ -25,6 +27,14 @@ struct RunOptions {
   // Set to stop cleanly after a step. During the relaxation before t = 0,
   // run_case throws Stopped instead: nothing has been written yet.
   const std::atomic<bool>* stop = nullptr;
+  // Continue the run whose checkpoint is out_dir/checkpoint.bin (see
+  // checkpoint.hpp): its frames and gauge rows up to the checkpoint are kept,
+  // the later ones written again. The case must be the one it ran (its end
+  // time, output interval and checkpoint intervals may change).
+  bool resume = false;
+  // Recorded in the checkpoints, for `mpe run --resume DIR` (optional).
+  std::string case_file;
+  std::vector<std::string> overrides;
 };
 
 struct RunSummary {
@@ -33,6 +43,8 @@ struct RunSummary {
   std::size_t particles = 0;
   int threads = 1;
   bool stopped = false;  // stopped early through RunOptions::stop
+  double resumed_from = -1;  // s: the checkpoint's time, when resumed; else -1
+  int checkpoints = 0;       // written by this run
 };
 
 RunSummary run_case(const Case& c, const RunOptions& options);

@@ -8,6 +8,7 @@
 
 #include "mpe/boundary.hpp"
 #include "mpe/case.hpp"
+#include "mpe/checkpoint.hpp"
 #include "mpe/free_surface.hpp"
 #include "mpe/kernel.hpp"
 #include "mpe/neighbour_search.hpp"
@@ -41,7 +42,20 @@ class Solver {
   // Builds the scene and the plug-ins and relaxes the scene (see settle());
   // throws CaseError on bad input, before anything runs.
   explicit Solver(const Case& c, const RelaxationPoll& poll = {});
+  // The scene of `c` in the state a checkpoint holds, to continue its run:
+  // no relaxation, no calibration. Throws CaseError if the checkpoint was
+  // written from another scene or numerics (fingerprint()); the case's end
+  // time, output, gauges and checkpoint intervals may differ.
+  Solver(const Case& c, const Checkpoint& from);
   ~Solver();
+
+  // The state now, for write_checkpoint (its case_file and overrides empty).
+  Checkpoint checkpoint() const;
+  // Of everything the run's numbers depend on besides time: the fill
+  // (kinds, bodies, volumes), the physics, the numerics (Case::numerics_key),
+  // dt, the bodies' shapes and motions (those given as objects by their
+  // position only).
+  std::uint64_t fingerprint() const { return fingerprint_; }
 
   // One predictor-corrector step of size dt(). Throws RunError if the state
   // becomes non-finite.
@@ -94,7 +108,8 @@ class Solver {
   void place_fluid(std::span<const Vec2> r, std::span<const Vec2> v);
 
  private:
-  Solver(const Case& c, bool calibrating, const RelaxationPoll& poll);
+  Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, const Checkpoint* from = nullptr);
+  std::uint64_t compute_fingerprint() const;
   static std::pair<double, double> surface_calibration(const Solver& s);  // {surface_offset, gauge_offset}
   void build_scene();
   struct Cell {
@@ -178,6 +193,7 @@ class Solver {
   double dt_ = 0, dt_limit_ = 0, time_ = 0;
   double settle_time_ = 0, settle_damping_ = 0, surface_offset_ = 0, gauge_offset_ = 0;
   long steps_ = 0, builds_ = 0, refreshes_ = 0, body_listings_ = 0;
+  std::uint64_t fingerprint_ = 0;
   bool lists_stale_ = false;  // place_fluid moved particles: rebuild at the next step
   PhaseSeconds phases_;
   bool damping_ = false;  // settling phase

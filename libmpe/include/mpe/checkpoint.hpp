@@ -1,0 +1,47 @@
+#pragma once
+// A run's whole state at the end of a step, on disk: a run continued from
+// it (Solver(Case, Checkpoint), `mpe run --resume DIR`) gives the numbers of
+// the run that never stopped, bit for bit, at the same thread count and
+// library build. It holds what the next step reads (the particle arrays,
+// the time and step count) and what the scene was built with (the fill's
+// surface offset, the gauges' datum), so a resume neither relaxes nor
+// calibrates again; the neighbour lists are rebuilt (they are exact, and
+// sorted, so the sums come out the same).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mpe/particles.hpp"
+
+namespace mpe {
+
+struct Checkpoint {
+  // How the run was started, for `mpe run --resume DIR`: the case file
+  // (absolute path) and its --set overrides. Empty for a case built in C++
+  // or Python, whose caller gives the case again.
+  std::string case_file;
+  std::vector<std::string> overrides;
+  // The run's gauges (name, x, rule), which a resumed run must keep: it
+  // continues their table. Set by run_case.
+  std::string gauges;
+  // Of the scene and its numerics (Solver::fingerprint()): a checkpoint is
+  // only read back into the scene it was written from.
+  std::uint64_t fingerprint = 0;
+  double time = 0;  // s
+  long steps = 0;
+  double surface_offset = 0, gauge_offset = 0;  // m (Solver's accessors of the same names)
+  std::vector<Vec2> position, velocity;
+  std::vector<double> pressure, number_density;
+  std::vector<std::uint8_t> free_surface;
+};
+
+// Writes to a temporary file and renames it: the file is always either the
+// previous checkpoint or the whole new one. Throws RunError if it cannot.
+void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c);
+
+// Throws RunError naming the file and what is wrong with it (missing, not
+// a checkpoint, truncated, corrupt).
+Checkpoint read_checkpoint(const std::filesystem::path& file);
+
+}  // namespace mpe
