@@ -185,6 +185,10 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("gauge_interval", &Case::gauge_interval)
       .def_readwrite("checkpoint_interval", &Case::checkpoint_interval)
       .def_readwrite("checkpoint_wall_interval", &Case::checkpoint_wall_interval)
+      .def_property("monitor_max_compression", [](const Case& c) { return c.monitor.max_compression; },
+                    [](Case& c, double x) { c.monitor.max_compression = x; })
+      .def_property("monitor_min_pair_distance", [](const Case& c) { return c.monitor.min_pair_distance; },
+                    [](Case& c, double x) { c.monitor.min_pair_distance = x; })
       .def_readwrite("fields", &Case::fields)
       .def("add_tank", &Case::add_tank, "x0"_a, "length"_a, "wall_height"_a,
            "Bed, two end walls and water of the case's depth (set depth and l0 first).")

@@ -63,6 +63,10 @@
 //   [output]
 //   fields = ["velocity", "pressure", "number_density", "kind", "free_surface"]
 //
+//   [monitor]                     # the stability monitor's limits (monitor.hpp)
+//   max_compression = 0.3         # n / n0 - 1 of a fluid particle, (0, 10]
+//   min_pair_distance = 0.02      # closest pair / l0, [0, 1)
+//
 //   [[gauge]]
 //   name = "x49h"                 # optional, default "g<index>" (index from 0); unique
 //   x = 2.47                      # m, required, inside the x-range of a fluid region
@@ -385,6 +389,13 @@ void read_time(const toml::table& t, Case& c) {
   p.check_all_used();
 }
 
+void read_monitor(const toml::table& t, Case& c) {
+  Params p = fixed_section(t, "monitor", {"max_compression", "min_pair_distance"});
+  c.monitor.max_compression = ranged(p, "max_compression", c.monitor.max_compression, 0, 10, true, false);
+  c.monitor.min_pair_distance = ranged(p, "min_pair_distance", c.monitor.min_pair_distance, 0, 1, false, true);
+  p.check_all_used();
+}
+
 void read_output(const toml::table& t, Case& c) {
   fixed_section(t, "output", {}, {"fields"}).check_all_used();
   const toml::node* n = t.get("fields");
@@ -434,7 +445,7 @@ Case build_case(const toml::table& root, const std::string& default_name) {
   Case c;
   Params top = fixed_section(root, "", {"name"},
                              {"physics", "scene", "body", "kernel", "neighbours", "boundary",
-                              "free_surface", "stabiliser", "time", "output", "gauge"});
+                              "free_surface", "stabiliser", "time", "output", "monitor", "gauge"});
   c.name = top.text("name", default_name.empty() ? c.name : default_name);
   top.check_all_used();
   if (c.name.empty()) throw CaseError("'name' must not be empty");
@@ -445,6 +456,7 @@ Case build_case(const toml::table& root, const std::string& default_name) {
   read_numerics(root, c);
   read_time(sub_table(root, "", "time"), c);
   read_output(sub_table(root, "", "output"), c);
+  read_monitor(sub_table(root, "", "monitor"), c);
   read_gauges(root, c);  // after the scene: gauges are checked against the water
   return c;
 }

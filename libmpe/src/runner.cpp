@@ -16,6 +16,7 @@
 #include "mpe/checkpoint.hpp"
 #include "mpe/error.hpp"
 #include "mpe/gauge.hpp"
+#include "mpe/monitor.hpp"
 #include "mpe/output.hpp"
 #include "mpe/solver.hpp"
 
@@ -293,6 +294,7 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
 
 RunSummary run_case(const Case& c, const RunOptions& options) {
   using clock = std::chrono::steady_clock;
+  validate(c.monitor);  // before anything runs
   if (options.threads > 0) omp_set_num_threads(options.threads);
   const int threads = omp_get_max_threads();
 
@@ -345,8 +347,19 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
     table = std::make_unique<GaugeTable>(options.out_dir / "gauges.csv", names, resume_at);
     if (!resume_at) sample();
   }
+  Monitor monitor(solver, c.monitor);
+  GaugeTable diagnostics(options.out_dir / "diagnostics.csv", Monitor::columns(), resume_at);
+  auto write_frame = [&] {
+    series.write(p, solver.time());
+    monitor.check(solver, true);
+    diagnostics.add(solver.time(), monitor.row());
+  };
   long last_frame_step = -1;
-  if (!resume_at) series.write(p, solver.time());
+  if (!resume_at) write_frame();
+  // The state after the last step that passed the monitor, for the frame a
+  // failed run ends its series with (five arrays copied a step: ~1 % of it).
+  Particles last_good = p;
+  double last_good_time = solver.time();
   if (series.last_time() && std::abs(*series.last_time() - solver.time()) <= 1e-9 * std::max(1.0, solver.time()))
     last_frame_step = solver.steps();
 
@@ -390,10 +403,16 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
       in_step += t1 - t0;
       ++record.steps;
       const double t = solver.time();
+      monitor.check(solver);
+      if (auto why = monitor.failure(solver)) {
+        monitor.check(solver, true);
+        diagnostics.add(t, monitor.row());  // what broke, as the last row
+        throw RunError(*why);
+      }
 
       if (table && (c.gauge_interval <= 0 || samples.due(t))) sample();
       if (frames.due(t)) {
-        series.write(p, t);
+        write_frame();
         last_frame_step = solver.steps();
       }
       // After the step's gauges and frame: a resume keeps what is written up to here.
@@ -414,6 +433,9 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
         pr.eta_seconds = done > 0 ? wall * std::max(0.0, c.t_end - t) / done : 0.0;
         options.progress(pr);
       }
+      last_good.position = p.position, last_good.velocity = p.velocity, last_good.pressure = p.pressure;
+      last_good.number_density = p.number_density, last_good.free_surface = p.free_surface;
+      last_good_time = t;
       if (options.stop && options.stop->load()) {
         record.stopped = true;
         break;
@@ -421,11 +443,16 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
     }
     // The final state, once (not again if the last step already wrote it),
     // and a checkpoint of it, to continue from (a longer end time, or after a stop).
-    if (solver.steps() != last_frame_step) series.write(p, solver.time());
+    if (solver.steps() != last_frame_step) write_frame();
     if (record.checkpoint_time != solver.time()) save_checkpoint();
   } catch (const std::exception& e) {
     // Keep whatever was written and say why the run ended; no frame or
     // checkpoint of a broken state (the last checkpoint stays).
+    // The series ends with the last state that passed the monitor.
+    try {
+      if (!series.last_time() || last_good_time > *series.last_time()) series.write(last_good, last_good_time);
+    } catch (...) {
+    }
     finish();
     record.failure = e.what();
     try {

@@ -154,6 +154,7 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
   mover_search_->index(particles_.position);
   set_up_body_frames();
   n_star_.assign(n, 0.0);
+  closest2_.assign(n, 0.0);
 
   for (const auto& s : stabilisers_)
     if (s->uses_velocity_gradient()) velocity_gradient_.assign(n, Mat2::Zero());
@@ -394,19 +395,22 @@ void Solver::pressure_at_predicted(bool evolve) {
   const double inv_l0_2 = 1.0 / (case_.l0 * case_.l0);
   const Vec2* const rs = r_star_.data();
   const Kernel::Table w2 = kernel.table();
+  const double re2 = context_.re * context_.re;
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     // Each neighbour counts with its volume in l0^2 (1 on the lattice).
     // Dummies carry no pressure and take no part in the surface test: no list, n = 0.
-    double sum = 0;
+    double sum = 0, d2_min = re2;  // and the closest neighbour, for the stability monitor
     if (particles_.kind[i] == Kind::dummy) near_.count[i] = 0;
     else {
       const double xi = rs[i].x(), yi = rs[i].y();
       for (int j : cut_to_support(r_star_, i)) {
-        const double x = rs[j].x() - xi, y = rs[j].y() - yi;
-        sum += volume[j] * w2(x * x + y * y);
+        const double x = rs[j].x() - xi, y = rs[j].y() - yi, d2 = x * x + y * y;
+        sum += volume[j] * w2(d2);
+        d2_min = std::min(d2_min, d2);
       }
     }
+    closest2_[i] = d2_min;
     n_star_[i] = sum * inv_l0_2;
     if (!evolver_ || particles_.kind[i] != Kind::fluid) n_eos[i] = n_star_[i];
   }
@@ -454,10 +458,17 @@ void Solver::corrector() {
     const double jump2 = dt_ * dt_ * v[i].squaredNorm();
     if (!(jump2 < max_jump2) || !std::isfinite(r[i].x()) || !std::isfinite(r[i].y())) ++bad;
   }
-  if (bad)
+  if (bad) {
+    long first = 0;  // the first of them, named in the message
+    while (first < n && !(particles_.kind[first] == Kind::fluid &&
+                          !(dt_ * dt_ * v[first].squaredNorm() < max_jump2 && r[first].allFinite())))
+      ++first;
     throw RunError("the run became unstable at t = " + fmt(time_ + dt_) + " s (step " +
-                   std::to_string(steps_ + 1) + "): " + std::to_string(bad) +
-                   " fluid particles moved more than l0 in a step or became non-finite");
+                   std::to_string(steps_ + 1) + "): fluid particle " + std::to_string(first) + " at (" +
+                   fmt(r[first].x()) + ", " + fmt(r[first].y()) + ") m moved " +
+                   fmt(dt_ * v[first].norm() / case_.l0) + " l0 in a step (" + std::to_string(bad) +
+                   " fluid particles moved more than l0 in a step or became non-finite)");
+  }
   // Bodies and walls take their positions at t^{k+1}.
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i)

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mpe/bed_shape.hpp"
+#include "mpe/monitor.hpp"
 #include "mpe/params.hpp"
 #include "mpe/seabed_motion.hpp"
 
@@ -126,6 +127,8 @@ struct Case {
   // at its end and when stopped.
   double checkpoint_interval = 0;
   double checkpoint_wall_interval = 600;
+  // The stability monitor's limits: a run stops when one is passed.
+  MonitorLimits monitor;
   std::vector<std::string> fields{"velocity", "pressure", "number_density", "kind",
                                   "free_surface"};
   std::vector<GaugeSpec> gauges;

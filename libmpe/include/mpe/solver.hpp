@@ -84,6 +84,10 @@ class Solver {
   }
   const PhaseSeconds& phase_seconds() const { return phases_; }
   void reset_phase_seconds() { phases_ = PhaseSeconds{}; }
+  // Per particle, the squared distance to its closest neighbour (m^2) at the
+  // last step's r* (r_e^2 if none within r_e, and for dummies), from the
+  // number density's pass: the stability monitor's pair check.
+  std::span<const double> closest_neighbour2() const { return closest2_; }
   // Largest fluid speed at the end of the last step (m/s).
   double max_fluid_speed() const;
   // The time-step limits of method.md §7 for this case (s): the smallest of
@@ -158,6 +162,7 @@ class Solver {
   std::vector<Vec2> r_next_;  // walls and bodies at t^{k+1} (move_bodies)
   bool symplectic_ = false;   // time.scheme
   std::vector<double> n_star_;
+  std::vector<double> closest2_;  // see closest_neighbour2()
   std::vector<Mat2> velocity_gradient_;  // at r^k; empty unless a stabiliser uses it
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
   NeighbourList neighbours_;  // r < r_e + skin, valid while the skin lasts
