@@ -1,7 +1,7 @@
 """python -m mpe: plot a run directory, validate a case against its
 reference, run the validation studies.
 
-  python -m mpe plot RUN_DIR         gauges.png and a snapshot PNG of a run
+  python -m mpe plot RUN_DIR         gauges.png, diagnostics.png and a snapshot PNG of a run
   python -m mpe validate CASE.toml   figures, error table and metrics of a case
   python -m mpe studies              the validation studies (docs/validation.md)
 """
@@ -25,6 +25,9 @@ def _plot(args) -> int:
     if (run.path / "gauges.csv").exists():
         written.append(out / "gauges.png")
         plot.gauges(run, written[-1])
+    if (run.path / "diagnostics.csv").exists():
+        written.append(out / "diagnostics.png")
+        plot.diagnostics(run.path, written[-1])
     frames = args.frame if args.frame else [-1]
     for i in frames:
         index = i % len(run) if -len(run) <= i < len(run) else i

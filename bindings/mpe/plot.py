@@ -1,4 +1,5 @@
-"""Pictures of a run: gauge series (matplotlib) and particle snapshots (pyvista).
+"""Pictures of a run: gauge series and diagnostics (matplotlib), particle
+snapshots (pyvista).
 
 Both draw off-screen and write PNGs; neither needs a display. Snapshots
 render through EGL on Linux (Mesa's libEGL), with pip's VTK: the core's VTK
@@ -20,7 +21,7 @@ if sys.platform.startswith("linux"):
     # its first render window.
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["gauges", "snapshot", "FIELDS"]
+__all__ = ["gauges", "diagnostics", "snapshot", "FIELDS"]
 
 # field -> (colour-bar title, how to make a scalar from the frame's array)
 FIELDS = {
@@ -87,6 +88,52 @@ def gauges(source, path=None, *, depth=None, g=None, names=None, size=(1000, Non
     axes[-1].set_xlabel(r"$T = t\sqrt{g/h}$")
     if label:
         fig.suptitle(label, fontsize=11)
+    if path is not None:
+        fig.savefig(path)
+    return fig
+
+
+# diagnostics.csv's columns: (panel title, how to draw each column's series)
+_DIAGNOSTICS = [
+    ("energy (J/m): kinetic, potential − its start", None),
+    ("volume / its start − 1", "volume"),
+    ("max n/n0 − 1", "max_compression"),
+    ("closest pair / l0", "min_pair_distance"),
+    ("max fluid speed (m/s)", "max_speed"),
+    ("particles on the surface / outside", None),
+]
+
+
+def diagnostics(run_dir, path=None, *, size=(1000, 900)):
+    """diagnostics.csv of a run directory against t, one panel per quantity:
+    the water's energies, its volume's change, the stability monitor's worst
+    compression, closest pair and speed, the surface and outside counts.
+    A run degrading before it fails shows here. Writes `path` if given;
+    returns the matplotlib Figure."""
+    run_dir = Path(run_dir)
+    d = np.genfromtxt(run_dir / "diagnostics.csv", delimiter=",", names=True)
+    d = np.atleast_1d(d)
+    fig = _figure(*size)
+    axes = fig.subplots(3, 2, sharex=True).ravel()
+    t = d["t"]
+    axes[0].plot(t, d["kinetic_energy"], label="kinetic")
+    axes[0].plot(t, d["potential_energy"] - d["potential_energy"][0], label="potential − start")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(t, d["volume"] / d["volume"][0] - 1.0)
+    for ax, (title, column) in zip(axes[2:5], _DIAGNOSTICS[2:5]):
+        ax.plot(t, d[column])
+    axes[5].plot(t, d["free_surface"], label="surface")
+    axes[5].plot(t, d["outside"], label="outside")
+    axes[5].legend(fontsize=8)
+    for ax, (title, _) in zip(axes, _DIAGNOSTICS):
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+    from matplotlib.ticker import MaxNLocator
+
+    for ax in axes[4:]:
+        ax.set_xlabel("t (s)")
+        ax.xaxis.set_major_locator(MaxNLocator(6))
+    fig.suptitle(run_dir.name, fontsize=11)
     if path is not None:
         fig.savefig(path)
     return fig

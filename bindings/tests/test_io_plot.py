@@ -135,12 +135,14 @@ def test_snapshot_is_a_png_of_the_requested_size(tmp_path, bump_run):
         mpe.plot.snapshot(bump_run[0], tmp_path / "x.png", field="vorticity")
 
 
-def test_python_m_mpe_plot_writes_both_pictures(tmp_path, bump_run):
+def test_python_m_mpe_plot_writes_its_pictures(tmp_path, bump_run):
     out = tmp_path / "pics"
     r = subprocess.run([sys.executable, "-m", "mpe", "plot", str(bump_run[0]), "--out", str(out)],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert png_size(out / "gauges.png")[0] == 1000
+    assert png_size(out / "diagnostics.png") == (1000, 900)
+    assert distinct_colours(out / "diagnostics.png") > 5  # curves drawn, not a blank page
     assert png_size(out / "snapshot_velocity.png")[0] == 1600
     r = subprocess.run([sys.executable, "-m", "mpe", "plot", str(tmp_path / "missing")],
                        capture_output=True, text=True, timeout=60)

@@ -36,6 +36,10 @@ Monitor::Monitor(const Solver& s, MonitorLimits limits) : limits_(limits) {
     x0_ = std::min(x0_, p.position[i].x()), x1_ = std::max(x1_, p.position[i].x());
     y0_ = std::min(y0_, p.position[i].y()), y1_ = std::max(y1_, p.position[i].y());
   }
+  if (x0_ > x1_) {  // no walls: no domain to leave
+    x0_ = y0_ = -inf, x1_ = y1_ = inf;
+    return;
+  }
   for (std::size_t i = 0; i < p.size(); ++i)  // the water may stand above the walls
     if (p.kind[i] == Kind::fluid) y1_ = std::max(y1_, p.position[i].y());
   y1_ += y1_ - y0_;
