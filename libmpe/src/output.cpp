@@ -62,12 +62,10 @@ void write_atomically(const fs::path& file, const std::string& text) {
                          ec.message());
 }
 
-}  // namespace
-
-namespace {
 // The time printed in a file (%.12g or %.9g) read back as the same step's:
 // within a relative 1e-9.
 bool at_or_before(double t, double limit) { return t <= limit + 1e-9 * std::max(1.0, std::abs(limit)); }
+
 }  // namespace
 
 VtkSeries::VtkSeries(fs::path dir, std::vector<std::string> fields, std::optional<double> resume_at)

@@ -34,8 +34,9 @@ class VtkSeries {
   std::vector<std::string> files_;
 };
 
-// gauges.csv: column t, then one per gauge; an empty cell where a gauge has
-// no valid reading. Flushed on every row.
+// A table against time, gauges.csv or diagnostics.csv: column t, then one
+// per name; an empty cell where there is no valid reading. Flushed on
+// every row.
 class GaugeTable {
  public:
   // resume_at: continue the table in file, keeping its rows up to that
