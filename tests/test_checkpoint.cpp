@@ -176,6 +176,7 @@ TEST_CASE("a checkpoint is read back only into its own scene, and a damaged one 
   std::ofstream(file, std::ios::binary).write(flipped.data(), static_cast<std::streamsize>(flipped.size()));
   CHECK_THROWS_WITH(read_checkpoint(file), Catch::Contains("checksum"));
   CHECK_THROWS_WITH(read_checkpoint(file.string() + ".none"), Catch::Contains("not found"));
+  CHECK_THROWS_AS(read_checkpoint(file), CaseError);  // bad input: exit status 2 from mpe
 }
 
 TEST_CASE("run_case resumed gives the gauges and the final state of the whole run", "[checkpoint]") {

@@ -59,6 +59,8 @@ TEST_CASE("mpe exits 2 on a bad case or argument, before writing anything", "[cl
   CHECK(run("run /nonexistent/case.toml --out " + out.string()) == 2);
   CHECK(run("run " + demo + " --threads many") == 2);
   CHECK(run("frobnicate") == 2);
+  CHECK(run("run --resume " + out.string()) == 2);  // no checkpoint there
+  CHECK(run("run --resume " + out.string() + " --out /tmp/elsewhere") == 2);
   CHECK_FALSE(fs::exists(out));
   CHECK(run("--version") == 0);
 }

@@ -75,7 +75,7 @@ class Reader {
     return v;
   }
   [[noreturn]] void fail(const std::string& why) const {
-    throw RunError("checkpoint '" + file_.string() + "' cannot be read: " + why);
+    throw CaseError("checkpoint '" + file_.string() + "' cannot be read: " + why);
   }
 
  private:
@@ -143,7 +143,7 @@ std::uint64_t Solver::compute_fingerprint() const {
 
 Checkpoint read_checkpoint(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw RunError("checkpoint '" + file.string() + "' not found (a run writes it at its end, when stopped, "
+  if (!in) throw CaseError("checkpoint '" + file.string() + "' not found (a run writes it at its end, when stopped, "
                           "and at time.checkpoint_interval / time.checkpoint_wall_interval)");
   std::ostringstream buf;
   buf << in.rdbuf();

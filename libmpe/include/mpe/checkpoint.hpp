@@ -40,8 +40,8 @@ struct Checkpoint {
 // previous checkpoint or the whole new one. Throws RunError if it cannot.
 void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c);
 
-// Throws RunError naming the file and what is wrong with it (missing, not
-// a checkpoint, truncated, corrupt).
+// Throws CaseError (bad input: nothing runs, exit status 2) naming the file
+// and what is wrong with it (missing, not a checkpoint, truncated, corrupt).
 Checkpoint read_checkpoint(const std::filesystem::path& file);
 
 }  // namespace mpe
