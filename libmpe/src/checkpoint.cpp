@@ -3,15 +3,13 @@
 // everything before it.
 #include "mpe/checkpoint.hpp"
 
-#include <unistd.h>
 
-#include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <system_error>
 
 #include "hash.hpp"
 #include "mpe/error.hpp"
+#include "mpe/output.hpp"
 #include "mpe/solver.hpp"
 
 namespace mpe {
@@ -101,25 +99,7 @@ void write_checkpoint(const fs::path& file, const Checkpoint& c) {
   h.bytes(w.bytes().data(), w.bytes().size());
   w.value(h.h);
 
-  char suffix[32];  // of this process: a concurrent writer does not meet it
-  std::snprintf(suffix, sizeof suffix, ".%ld.tmp", static_cast<long>(::getpid()));
-  fs::path tmp = file;
-  tmp += suffix;
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    const std::string& b = w.bytes();
-    if (!out || !out.write(b.data(), static_cast<std::streamsize>(b.size())) || !out.flush()) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw RunError("cannot write checkpoint '" + tmp.string() + "'");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw RunError("cannot rename '" + tmp.string() + "' to '" + file.string() + "'");
-  }
+  write_atomically(file, w.bytes());
 }
 
 std::uint64_t Solver::compute_fingerprint() const {

@@ -47,8 +47,12 @@ std::string frame_name(std::size_t frame) {
   return buf;
 }
 
-// Writes `text` to `file` through a temporary in the same directory and a
-// rename, so a reader (or a crash) never sees a half-written file.
+// The time printed in a file (%.12g or %.9g) read back as the same step's:
+// within a relative 1e-9.
+bool at_or_before(double t, double limit) { return t <= limit + 1e-9 * std::max(1.0, std::abs(limit)); }
+
+}  // namespace
+
 void write_atomically(const fs::path& file, const std::string& text) {
   fs::path tmp = file;
   tmp += ".tmp";
@@ -61,12 +65,6 @@ void write_atomically(const fs::path& file, const std::string& text) {
   if (ec) throw RunError("cannot rename '" + tmp.string() + "' to '" + file.string() + "': " +
                          ec.message());
 }
-
-// The time printed in a file (%.12g or %.9g) read back as the same step's:
-// within a relative 1e-9.
-bool at_or_before(double t, double limit) { return t <= limit + 1e-9 * std::max(1.0, std::abs(limit)); }
-
-}  // namespace
 
 VtkSeries::VtkSeries(fs::path dir, std::vector<std::string> fields, std::optional<double> resume_at)
     : dir_(std::move(dir)) {

@@ -10,7 +10,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include "mpe/checkpoint.hpp"
@@ -277,17 +276,7 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   if (r.failure) j.field("error", *r.failure);
   j.end_object();
 
-  // Temp file + rename: run.json is either the old one or the complete new one.
-  fs::path tmp = file;
-  tmp += ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw RunError("cannot write '" + tmp.string() + "'");
-  const std::string& text = j.text();
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw RunError("cannot write '" + tmp.string() + "'");
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  if (ec) throw RunError("cannot rename '" + tmp.string() + "': " + ec.message());
+  write_atomically(file, j.text());  // run.json is the old one or the whole new one
 }
 
 }  // namespace

@@ -9,6 +9,11 @@
 
 namespace mpe {
 
+// Writes `text` (any bytes) to `file` through a temporary file and a rename:
+// a reader, or a killed run, sees the old file or the whole new one.
+// Throws RunError if it cannot.
+void write_atomically(const std::filesystem::path& file, const std::string& text);
+
 // particles_NNNNNN.vtp frames (XML PolyData, appended binary, zlib) and the
 // particles.pvd collection, rewritten after every frame so that an
 // interrupted run leaves a valid series.
