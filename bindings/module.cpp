@@ -168,6 +168,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("sound_speed_factor", &Case::sound_speed_factor)
       .def_readwrite("momentum_density", &Case::momentum_density)
       .def_readwrite("min_pressure_weight", &Case::min_pressure_weight)
+      .def_readwrite("correction_matrix", &Case::correction_matrix)
       .def_readwrite("depth", &Case::depth)
       .def_readwrite("l0", &Case::l0)
       .def_readwrite("re_over_l0", &Case::re_over_l0)

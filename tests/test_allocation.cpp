@@ -44,6 +44,7 @@ TEST_CASE("the time step allocates nothing, through refreshes and rebuilds", "[a
       Case c = test::tank(3.1, "staggered", 0.2);
       c.neighbours.type = search;
       test::add_bump(c, 0.06, 0.6);
+      c.t_end = 0.03;  // 100 steps, the bump in the tank
       Solver s(c);
       for (int k = 0; k < 20; ++k) s.step();  // lists grown to their size, threads started
       const long builds = s.neighbour_builds(), refreshes = s.list_refreshes(), listings = s.body_pair_listings();

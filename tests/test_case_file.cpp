@@ -354,10 +354,6 @@ TEST_CASE("case file: errors name the key and the accepted range", "[case]") {
     REQUIRE_THROWS_WITH(parse_case("[scene]\ndepth = 0.04\nl0 = 0.002\n[time]\nend = 1\n"),
                         Contains("no water"));
   }
-  SECTION("gauges outside the water") {
-    REQUIRE_THROWS_WITH(parse_case(with("[[gauge]]\nx = 0.7\n")),
-                        Contains("gauge.0.x") && Contains("[0, 0.5]"));
-  }
   SECTION("bad override paths") {
     const std::string text = full_case;
     REQUIRE_THROWS_WITH(parse_case(text, {"body.5.x_center=1"}),

@@ -48,6 +48,7 @@ Case sliding_bump(const char* search) {
   Case c = test::tank(3.1, "staggered", 0.2);
   test::add_bump(c, 0.06, 0.4);
   c.neighbours.type = search;
+  c.t_end = 0.05;  // the bump stays in the tank
   return c;
 }
 
@@ -124,7 +125,8 @@ std::vector<std::string> demo_args(const fs::path& out, const std::string& end) 
   return {"run", MPE_SOURCE_DIR "/cases/demo.toml", "--out", out.string(), "--threads", "1",
           "--set", "time.end=" + end, "--set", "time.output_interval=0.002", "--set",
           "time.checkpoint_interval=0.004", "--set", "scene.tank.length=0.3", "--set",
-          "body.0.x_center=0.1", "--set", "gauge.0.x=0.15", "--set", "gauge.1.x=0.2", "--set",
+          "body.0.x_center=0.05", "--set", "body.0.motion.speed=0.2", "--set",  // in the tank for 1 s
+          "gauge.0.x=0.15", "--set", "gauge.1.x=0.2", "--set",
           "scene.settle_time=0.13"};
 }
 
@@ -165,7 +167,7 @@ TEST_CASE("a checkpoint is read back only into its own scene, and a damaged one 
   other.l0 = 0.0025;
   CHECK_THROWS_AS(Solver(other, read_checkpoint(file)), CaseError);
   other = c;
-  other.t_end = 5.0;  // a longer run may continue it
+  other.t_end = 0.25;  // a longer run may continue it
   CHECK_NOTHROW(Solver(other, read_checkpoint(file)));
 
   const std::string bytes = read(file);

@@ -87,7 +87,8 @@ TEST_CASE("mpe bench runs and prints its figures, and bad arguments exit 2", "[c
   // are shared and noisy): this checks only that it runs and reports.
   const fs::path log = fs::temp_directory_path() / "mpe_test_bench.txt";
   const std::string demo = MPE_SOURCE_DIR "/cases/demo.toml";
-  const std::string small = " --set scene.tank.length=0.3 --set body.0.x_center=0.1 --set gauge=[]";
+  const std::string small =
+      " --set scene.tank.length=0.3 --set body.0.x_center=0.1 --set time.end=0.2 --set gauge=[]";
   const int status = std::system((mpe + " bench " + demo + " --steps 3 --blocks 1 --threads 1,2" + small + " >" +
                                   log.string() + " 2>&1").c_str());
   REQUIRE(WIFEXITED(status));

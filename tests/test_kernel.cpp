@@ -228,6 +228,16 @@ TEST_CASE("correction matrix is I in the bulk, with the fallback where it is sin
   CHECK(top.correction_matrix.determinant() == Approx(0.4).margin(0.06));
   const auto corner = pressure_gradient(patch.conf(), p, patch.at(nx - 1, ny - 1, ny), 1.0);
   CHECK(corner.correction_matrix.determinant() == Approx(0.15).margin(0.06));
+  // Switched off (physics.correction_matrix = false), the plain MPS gradient:
+  // the same in the bulk, where D = I, but at the top row, where D is far
+  // from I, the linear field's gradient is no longer exact.
+  const auto bulk_plain = pressure_gradient(patch.conf(), p, patch.at(7, 7, ny), 1.0, false);
+  CHECK_FALSE(bulk_plain.corrected);
+  CHECK((bulk_plain.gradient - bulk.gradient).norm() < 1e-9);
+  const auto top_plain = pressure_gradient(patch.conf(), p, patch.at(7, ny - 1, ny), 0.0, false);
+  const auto top_corrected = pressure_gradient(patch.conf(), p, patch.at(7, ny - 1, ny), 0.0);
+  CHECK((top_corrected.gradient - Vec2(7.0, 3.0)).norm() < 1e-9);
+  CHECK((top_plain.gradient - Vec2(7.0, 3.0)).norm() > 1.0);
 
   // Fewer than 4 neighbours: the standard MPS gradient (D^-1 := I).
   Patch pair(2, 1);

@@ -160,6 +160,7 @@ TEST_CASE("the artificial viscosity gives the same in the solver's viscosity pas
     auto run = [&](std::vector<double> alphas) {
       Case c = bump_tank(0.4, 0.15, "instantaneous", Params("body.0.motion").set("speed", 0.4));
       c.settle_time = 0;
+      c.t_end = 0.1;  // 60 steps; the bump reaches the wall at 0.5 s
       c.stabilisers = {{"filtered_viscosity", Params("stabiliser.0")}};
       for (double a : alphas)
         c.stabilisers.push_back({"artificial_viscosity", Params("stabiliser.1").set("alpha", a).set("walls", walls)});

@@ -48,6 +48,7 @@ Case scene(double speed = 0.3) {
   b.motion = {"instantaneous", Params("body.0.motion").set("speed", speed)};
   c.bodies.push_back(b);
   c.settle_time = 0.05;
+  c.t_end = 0.1;  // within the tank
   return c;
 }
 
@@ -92,7 +93,7 @@ TEST_CASE("the relaxation cache's key: the scene and numerics count, the motion 
   CHECK(Solver(scene(0.4)).relaxed_from_cache());
   CHECK_FALSE(Solver(scene(0.6)).relaxed_from_cache());
   Case t_end = scene();
-  t_end.t_end = 3.0;
+  t_end.t_end = 0.2;  // another end, the bump still in the tank
   CHECK(Solver(t_end).relaxed_from_cache());
   CHECK(cache.files().size() == 2);
   // What the relaxation reads: each relaxes afresh and is kept beside.

@@ -66,6 +66,7 @@ TEST_CASE("the surface test flags the top layer only on a flat lattice", "[scene
 TEST_CASE("bodies are body-fitted and displace the fluid", "[scene][msd]") {
   Case c = tank();
   add_bump(c, 0.05, 0.5);
+  c.t_end = 0.04;  // before the bump reaches the wall
   Solver s(c);
   const auto& p = s.particles();
   std::size_t msd = 0;
@@ -138,6 +139,65 @@ TEST_CASE("a deforming bed carries its shape on the bed's own particles", "[scen
   REQUIRE_THROWS_WITH(Solver(c), Catch::Contains("body.0.mode") && Catch::Contains("rigid"));
 }
 
+TEST_CASE("physical nonsense is refused before the scene is built, with the reason", "[scene][refusal]") {
+  using Catch::Contains;
+  SECTION("a rigid body under one l0 tall") {
+    Case c = tank(3.1, "staggered", 0.3);
+    add_bump(c, 0.1, 0.1);
+    c.t_end = 0.1;
+    c.l0 = 0.0065 / 0.9;  // the bump 0.9 l0 tall
+    REQUIRE_THROWS_WITH(Solver(c), Contains("body.0 is 0.9 l0 tall") && Contains("l0 <= 0.0065 m"));
+    c.l0 = 0.0065 / 1.1;
+    CHECK_NOTHROW(Solver(c));
+  }
+  SECTION("a body outside the water, or in a wall") {
+    Case c = tank(3.1, "staggered", 0.3);
+    add_bump(c, 0.5, 0.1);  // beyond the tank's right wall at x = 0.3
+    REQUIRE_THROWS_WITH(Solver(c), Contains("body.0 spans [0.4755, 0.5245] m at the start") &&
+                                       Contains("outside the water's x-range [0, 0.3]"));
+    c.bodies[0].x_center = 0.01;  // half of it in the left wall
+    REQUIRE_THROWS_WITH(Solver(c), Contains("body.0 spans [-0.0145, 0.0345] m at the start"));
+    c.bodies[0].x_center = 0.1;
+    c.walls.push_back({0.11, 0.13, 0.0, 0.02});  // a step the bump starts inside
+    REQUIRE_THROWS_WITH(Solver(c), Contains("overlaps the wall [0.11, 0.13] x [0, 0.02] m"));
+  }
+  SECTION("a motion that drives a body through a wall within the run") {
+    Case c = tank(3.1, "staggered", 0.3);
+    add_bump(c, 0.1, 0.5);
+    c.t_end = 0.5;  // the bump's front reaches x = 0.3 at t = 0.351 s
+    REQUIRE_THROWS_WITH(Solver(c), Contains("at t = 0.35") && Contains("its motion drives it there") &&
+                                       Contains("'time.end'"));
+    c.t_end = 0.3;
+    CHECK_NOTHROW(Solver(c));
+  }
+  SECTION("a deforming bed that reaches the end of the water") {
+    Case c = tank(3.1, "staggered", 0.3);
+    BodySpec b;
+    b.mode = "deforming";
+    b.x_center = 0.05;  // the Gaussian is 0.78 l0 high at the left wall
+    b.shape = {"gaussian", Params("body.0.shape").set("amplitude", 0.004).set("beta", 400.0)};
+    b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.1)};
+    c.bodies.push_back(b);
+    REQUIRE_THROWS_WITH(Solver(c), Contains("body.0 (deforming, x_center = 0.05 m) reaches the end of the water at the start"));
+    c.bodies[0].x_center = 0.15;
+    c.t_end = 0.05;
+    CHECK_NOTHROW(Solver(c));
+  }
+  SECTION("a gauge outside the water, or on a body above it") {
+    Case c = tank(3.1, "staggered", 0.3);
+    c.gauges.push_back({"far", 0.7, "volume"});
+    REQUIRE_THROWS_WITH(Solver(c), Contains("'gauge.0.x' = 0.7 (gauge 'far') is outside the water") &&
+                                       Contains("[0, 0.3]"));
+    c.gauges[0].x = 0.15;
+    BodySpec b;
+    b.x_center = 0.15;
+    b.shape = {"block", Params("body.0.shape").set("length", 0.04).set("height", 0.05)};
+    b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.0)};
+    c.bodies.push_back(b);
+    REQUIRE_THROWS_WITH(Solver(c), Contains("stands on body.0, which is taller than the water"));
+  }
+}
+
 TEST_CASE("time step: Courant default, a user dt that breaks a limit is refused", "[scene][dt]") {
   Case c = tank();
   Solver s(c);
@@ -166,6 +226,7 @@ TEST_CASE("neighbour lists hold every pair within r_e while a body moves (refres
     INFO("neighbour search " << search << ", bumps " << bumps);
     add_bump(c, 0.06, 0.6);
     if (bumps == 2) add_bump(c, 0.121, 0.2);
+    c.t_end = 0.03;  // 120 steps
     Solver s(c);
     // r^{k+1} differs from r* (where the lists were last checked) by the
     // pressure correction dt^2 grad p / rho, far below 0.02 l0.

@@ -225,7 +225,7 @@ def test_ctrl_c_stops_a_run_cleanly_and_keeps_the_series(tmp_path):
     script = (
         "import signal, sys, mpe\n"
         "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
-        f"c = mpe.load_case({str(SOURCE / 'cases' / 'demo.toml')!r}, ['time.end=20', 'scene.settle_time=0.13'])\n"
+        f"c = mpe.load_case({str(SOURCE / 'cases' / 'demo.toml')!r}, ['time.end=20', 'body.0.motion.speed=0.02', 'scene.settle_time=0.13'])\n"
         "try:\n"
         f"    mpe.run(c, {str(out)!r}, threads=1)\n"
         "except KeyboardInterrupt:\n"

@@ -12,6 +12,7 @@
 //   sound_speed_factor = 5.0      # k_c in c = k_c v_c (method.md §3), [5, 100]
 //   momentum_density = "local"    # rho in dt/rho grad p: "local" (from the EOS) | "reference"
 //   min_pressure_weight = 0.5     # lambda in p_hat = p_i - lambda (p_i - min p_j) (method.md §4), [0, 1]
+//   correction_matrix = true      # D_i^-1 in the pressure gradient (method.md §4); false: plain MPS
 //
 //   [scene]
 //   depth = 0.04                  # still-water depth h (m), required, (0, 1e4]
@@ -266,7 +267,7 @@ Rect read_rect(const toml::table& t, const std::string& context) {
 void read_physics(const toml::table& t, Case& c) {
   Params p = fixed_section(t, "physics",
                            {"rho", "nu", "g", "gamma", "sound_speed_factor", "momentum_density",
-                            "min_pressure_weight"});
+                            "min_pressure_weight", "correction_matrix"});
   c.rho = p.number("rho", c.rho, 1, 1e5);
   c.nu = p.number("nu", c.nu, 0, 1);
   c.g = p.number("g", c.g, 0, 100);
@@ -275,6 +276,7 @@ void read_physics(const toml::table& t, Case& c) {
   c.sound_speed_factor = p.number("sound_speed_factor", c.sound_speed_factor, 5, 100);
   c.min_pressure_weight = p.number("min_pressure_weight", c.min_pressure_weight, 0, 1);
   c.momentum_density = p.text("momentum_density", c.momentum_density, {"local", "reference"});
+  c.correction_matrix = p.flag("correction_matrix", c.correction_matrix);
   p.check_all_used();
 }
 
@@ -418,8 +420,6 @@ void read_output(const toml::table& t, Case& c) {
 
 void read_gauges(const toml::table& root, Case& c) {
   const auto gauges = table_list(root, "", "gauge");
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto& r : c.fluid) lo = std::min(lo, r.x0), hi = std::max(hi, r.x1);
   for (std::size_t i = 0; i < gauges.size(); ++i) {
     Params p = fixed_section(*gauges[i], "gauge." + std::to_string(i), {"name", "x", "rule"});
     GaugeSpec g;
@@ -431,12 +431,7 @@ void read_gauges(const toml::table& root, Case& c) {
     for (const auto& other : c.gauges)
       if (other.name == g.name)  // names head the columns of gauges.csv
         throw CaseError("'" + p.qualified("name") + "' = \"" + g.name + "\" is used twice");
-    // A gauge outside the water could never read anything.
-    const bool wet = std::any_of(c.fluid.begin(), c.fluid.end(),
-                                 [&](const Rect& r) { return g.x >= r.x0 && g.x <= r.x1; });
-    if (!wet)
-      throw CaseError("'" + p.qualified("x") + "' = " + fmt(g.x) +
-                      " is outside the water (fluid x-range [" + fmt(lo) + ", " + fmt(hi) + "])");
+    // A gauge outside the water: the solver's check_scene (scene.cpp).
     c.gauges.push_back(std::move(g));
   }
 }

@@ -197,7 +197,7 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   j.key("physics").begin_object();
   j.field("rho", c.rho).field("nu", c.nu).field("g", c.g).field("gamma", c.gamma);
   j.field("sound_speed_factor", c.sound_speed_factor).field("momentum_density", c.momentum_density)
-      .field("min_pressure_weight", c.min_pressure_weight);
+      .field("min_pressure_weight", c.min_pressure_weight).field("correction_matrix", c.correction_matrix);
   j.end_object();
   j.field("depth", c.depth).field("l0", c.l0).field("re_over_l0", c.re_over_l0);
   write_rects(j, "fluid", c.fluid);

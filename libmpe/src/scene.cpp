@@ -20,6 +20,83 @@
 namespace mpe {
 
 // ---------------------------------------------------------------------------
+// What the schema cannot see: a scene whose numbers are each in range but
+// that is physical nonsense together. Refused before anything is built.
+
+namespace {
+std::string num(double x) { return to_string(Params::Value(x)); }
+}  // namespace
+
+void Solver::check_scene() const {
+  const double l0 = case_.l0;
+  double x0 = INFINITY, x1 = -INFINITY;  // the water's x-range
+  for (const Rect& r : case_.fluid) x0 = std::min(x0, r.x0), x1 = std::max(x1, r.x1);
+  const std::string water = "the water's x-range [" + num(x0) + ", " + num(x1) + "] m";
+  for (std::size_t b = 0; b < shapes_.size(); ++b) {
+    const std::string ctx = "body." + std::to_string(b);
+    const BedShape& f = *shapes_[b];
+    const SeabedMotion& m = *motions_[b];
+    const double xc = case_.bodies[b].x_center;
+    const bool deforming = case_.bodies[b].mode == "deforming";
+    double tallest = 0;
+    const double w = deforming ? f.extent() : f.half_width();
+    for (int k = 0; k <= 2000; ++k) tallest = std::max(tallest, f.surface(-w + w * k / 1000.0));
+    // A rigid body's outer layer sits l0/2 inside its surface: below a
+    // spacing of height it is not a spacing clear of the bed's top row (l0/2
+    // under y = 0), and the body is bed roughness, not a shape. (Lee's bump
+    // at h/8 is 1.3 l0 tall and still makes its soliton: docs/speed_accuracy.csv.)
+    if (!deforming && !(f.half_width() > 0 && tallest >= l0))
+      throw CaseError(ctx + " is " + num(tallest / l0) + " l0 tall at l0 = " + num(l0) +
+                      " m: too thin for a rigid body, which needs at least one particle spacing over "
+                      "its height (l0 <= " + num(tallest) + " m); make l0 smaller, or carry a "
+                      "smooth shape on the bed with mode = \"deforming\"");
+    // The run's path, sampled so that the body moves at most l0 / 4 between samples.
+    const double t_end = std::max(case_.t_end, 0.0);
+    const long samples = static_cast<long>(
+        std::clamp(std::ceil(m.peak_speed() * t_end / (0.25 * l0)), 2000.0, 2e6));  // in double: no overflow
+    for (long k = 0; k <= samples; ++k) {
+      const double t = t_end * k / samples, X = m.displacement(t);
+      const std::string when = k == 0 ? "at the start" : "at t = " + num(t) + " s (its motion drives it there)";
+      if (!std::isfinite(X)) throw CaseError(ctx + ".motion gives a non-finite displacement at t = " + num(t) + " s");
+      if (deforming) {
+        // Only the bed's particles within the water deform: at the water's
+        // ends the deformation would meet a wall that cannot follow it.
+        const double at_end = std::max(std::abs(f.surface(x0 - xc - X)), std::abs(f.surface(x1 - xc - X)));
+        if (at_end > 0.05 * l0)
+          throw CaseError(ctx + " (deforming, x_center = " + num(xc) + " m) reaches the end of the water " +
+                          when + ": the bed there is " + num(at_end / l0) +
+                          " l0 high, where a wall cannot follow it (at most 0.05 l0); keep its shape inside " +
+                          water + " for the whole run");
+        continue;
+      }
+      const double a = xc + X - f.half_width(), c = xc + X + f.half_width();
+      if (a < x0 || c > x1)
+        throw CaseError(ctx + " spans [" + num(a) + ", " + num(c) + "] m " + when + ", outside " + water +
+                        ": move its x_center, or end the run sooner ('time.end')");
+      for (std::size_t k_wall = 0; k_wall < case_.walls.size(); ++k_wall) {
+        const Rect& r = case_.walls[k_wall];
+        if (r.y1 > 0 && r.y0 < tallest && r.x0 < c && r.x1 > a)
+          throw CaseError(ctx + " spans [" + num(a) + ", " + num(c) + "] m " + when + " and overlaps the wall [" +
+                          num(r.x0) + ", " + num(r.x1) + "] x [" + num(r.y0) + ", " + num(r.y1) +
+                          "] m: move its x_center, or end the run sooner ('time.end')");
+      }
+    }
+  }
+  for (std::size_t g = 0; g < case_.gauges.size(); ++g) {
+    const double x = case_.gauges[g].x;
+    const std::string key = "'gauge." + std::to_string(g) + ".x' = " + num(x) + " (gauge '" + case_.gauges[g].name + "')";
+    const bool wet = std::any_of(case_.fluid.begin(), case_.fluid.end(), [&](const Rect& r) {
+      return x >= r.x0 && x <= r.x1;
+    });
+    if (!wet) throw CaseError(key + " is outside the water (fluid x-range [" + num(x0) + ", " + num(x1) + "])");
+    for (std::size_t b = 0; b < shapes_.size(); ++b)
+      if (case_.bodies[b].mode != "deforming" && shapes_[b]->height(x - case_.bodies[b].x_center) >= case_.depth)
+        throw CaseError(key + " stands on body." + std::to_string(b) +
+                        ", which is taller than the water there at the start: there is no surface to read");
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Scene: walls as layers of the lattice (staggered or square), water filled
 // column by column to its surface, bodies fitted.
 
@@ -37,6 +114,15 @@ void Solver::build_scene() {
   // to the right of their node, walls and water alike.
   auto lo = [](double v, double d) { return static_cast<long>(std::floor(v / d - 0.5)) + 1; };
   auto hi = [](double v, double d) { return static_cast<long>(std::ceil(v / d - 0.5)) - 1; };
+  // The node count first, in floating point: at a tiny l0 the indices below
+  // would overflow a long.
+  double ex0 = INFINITY, ex1 = -INFINITY, ey0 = INFINITY, ey1 = -INFINITY;
+  for (const auto* rects : {&case_.fluid, &case_.walls})
+    for (const Rect& r : *rects)
+      ex0 = std::min(ex0, r.x0), ex1 = std::max(ex1, r.x1), ey0 = std::min(ey0, r.y0), ey1 = std::max(ey1, r.y1);
+  if (!((ex1 - ex0) / dx * ((ey1 - ey0) / dy) <= 4e8))
+    throw CaseError("the scene is too large for the lattice: over 4e8 nodes at 'scene.l0' = " +
+                    to_string(Params::Value(l0)) + " m");
   long i0 = LONG_MAX, i1 = LONG_MIN, j0 = LONG_MAX, j1 = LONG_MIN;
   auto extend = [&](const Rect& r) {
     i0 = std::min(i0, lo(r.x0, dx));
@@ -47,7 +133,6 @@ void Solver::build_scene() {
   for (const auto& r : case_.fluid) extend(r);
   for (const auto& r : case_.walls) extend(r);
   const long nx = i1 - i0 + 1, ny = j1 - j0 + 1;
-  if (nx * ny > 400'000'000L) throw CaseError("the scene is too large for the lattice (over 4e8 nodes)");
   auto covers = [dx, dy](const Rect& r, long i, long j) {
     const double x = (i + 0.5) * dx, y = (j + 0.5) * dy;
     return x > r.x0 && x < r.x1 && y > r.y0 && y < r.y1;
@@ -148,10 +233,8 @@ void Solver::build_scene() {
         body_index.push_back(static_cast<int>(b));
       }
     }
-    if (body_points.size() == first)
-      throw CaseError("body." + std::to_string(b) + " has no particles at l0 = " + to_string(Params::Value(l0)) +
-                      ": it is too thin for a rigid body (a Gaussian needs amplitude > 3/4 l0); make l0 "
-                      "smaller, or carry a smooth shape on the bed with mode = \"deforming\"");
+    if (body_points.size() == first)  // check_scene refuses bodies this thin
+      throw CaseError("body." + std::to_string(b) + " has no particles at l0 = " + to_string(Params::Value(l0)));
   }
   Vec2 lo_corner(INFINITY, INFINITY), hi_corner(-INFINITY, -INFINITY);
   for (const Vec2& q : body_points) {

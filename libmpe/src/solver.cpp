@@ -31,31 +31,8 @@ Solver::Solver(const Case& c, const RelaxationPoll& poll) : Solver(c, false, pol
 Solver::Solver(const Case& c, const Checkpoint& from) : Solver(c, false, {}, &from) {}
 
 Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, const Checkpoint* from) : case_(c) {
-  if (!(c.l0 > 0)) throw CaseError("'scene.l0' must be > 0");
-  if (!(c.depth > 0)) throw CaseError("'scene.depth' must be > 0");
-  if (c.fluid.empty()) throw CaseError("the scene has no fluid region ('scene.fluid' or 'scene.tank')");
-  if (c.re_over_l0 < 2.0 || c.re_over_l0 > 5.0)
-    throw CaseError("'scene.re_over_l0' = " + fmt(c.re_over_l0) + " is out of range [2, 5]");
-  if (c.momentum_density != "local" && c.momentum_density != "reference")
-    throw CaseError("'physics.momentum_density' = \"" + c.momentum_density +
-                    "\" is not one of: local, reference");
-  if (!(c.min_pressure_weight >= 0 && c.min_pressure_weight <= 1))
-    throw CaseError("'physics.min_pressure_weight' = " + fmt(c.min_pressure_weight) + " is out of range [0, 1]");
-  if (c.sound_speed_factor < 5)
-    throw CaseError("'physics.sound_speed_factor' = " + fmt(c.sound_speed_factor) +
-                    " is out of range [5, 100] (method.md §3 needs k_c >= 5)");
-  if (c.scheme != "predictor_corrector" && c.scheme != "symplectic")
-    throw CaseError("'time.scheme' = \"" + c.scheme + "\" is not one of: predictor_corrector, symplectic");
+  c.validate();
   symplectic_ = c.scheme == "symplectic";
-  if (c.start != "hydrostatic" && c.start != "lattice")
-    throw CaseError("'scene.start' = \"" + c.start + "\" is not one of: hydrostatic, lattice");
-  if (!std::isfinite(c.settle_time)) throw CaseError("'scene.settle_time' must be a number (< 0: auto)");
-  if (!std::isfinite(c.settle_damping) || c.settle_damping == 0)
-    throw CaseError("'scene.settle_damping' must be > 0 s (< 0: auto)");
-  if (c.lattice != "staggered" && c.lattice != "square" && c.lattice != "hexagonal")
-    throw CaseError("'scene.lattice' = \"" + c.lattice + "\" is not one of: staggered, square, hexagonal");
-  if (!(c.skin_over_l0 >= 0 && c.skin_over_l0 <= 2))
-    throw CaseError("'neighbours.skin' = " + fmt(c.skin_over_l0) + " is out of range [0, 2] (in l0)");
 
   context_.l0 = c.l0;
   context_.re = c.re_over_l0 * c.l0;
@@ -77,6 +54,7 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
                            : std::shared_ptr<SeabedMotion>(Registry<SeabedMotion>::instance().create(
                                  spec.motion.type, spec.motion.params, context_)));
   }
+  check_scene();
   double v_c = std::sqrt(c.g * c.depth);
   for (const auto& m : motions_) v_c = std::max(v_c, m->peak_speed());
   context_.sound_speed = c.sound_speed_factor * v_c;
@@ -89,8 +67,6 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
                       " m/s, v_c dt / l0 < 0.25 with v_c = " + fmt(v_c) + " m/s, dt < 1e-3 s)");
     dt_ = c.dt;
   } else {
-    if (!(c.courant > 0 && c.courant < 1))
-      throw CaseError("'time.courant' = " + fmt(c.courant) + " is out of range (0, 1)");
     dt_ = std::min(c.courant * c.l0 / context_.sound_speed, 0.9 * dt_limit_);
   }
   context_.dt = dt_;
@@ -449,7 +425,7 @@ void Solver::corrector() {
 #pragma omp parallel for schedule(static) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;
-    const Vec2 grad = pressure_gradient(at_star, p, i, case_.min_pressure_weight).gradient;
+    const Vec2 grad = pressure_gradient(at_star, p, i, case_.min_pressure_weight, case_.correction_matrix).gradient;
     const double rho_i = local_density ? density_from_pressure(p[i], case_.rho, c, case_.gamma) : case_.rho;
     v[i] = v_star_[i] - dt_ / rho_i * grad;
     r[i] = r[i] + dt_ * v[i];

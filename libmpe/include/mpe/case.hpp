@@ -68,6 +68,9 @@ struct Case {
   // uneven, water at rest leans on its pressure to balance it, and moves
   // while it does (README, "The rest state").
   double min_pressure_weight = 0.5;
+  // The correction matrix D_i^-1 in the pressure gradient (method.md §4):
+  // false drops it, the plain MPS gradient, for comparison (stability tests).
+  bool correction_matrix = true;
 
   // scene
   double depth = 0;                // still-water depth h (m)
@@ -136,6 +139,12 @@ struct Case {
   // The usual tank: a bed y <= 0 from x0 to x0 + length, vertical walls at both
   // ends up to wall_height, and water of the case's depth between them.
   void add_tank(double x0, double length, double wall_height);
+
+  // Every value in the range the case file accepts (README, "Writing a
+  // case"), the rectangles well formed: a CaseError naming the key (by its
+  // case-file path) otherwise. The Solver calls it, so a case built in C++
+  // or Python is held to the case file's rules.
+  void validate() const;
 
   // The plug-ins (with their parameters) and the numerical parameters as one
   // text, numbers to the last bit: what a relaxed state depends on besides

@@ -50,7 +50,8 @@ inline double density_from_pressure(double p, double rho, double c, double gamma
 // (d / n0) D_i^-1 sum_j [(p_j - p_hat_i) / r^2] r_ji w, over fluid, wall and msd
 // neighbours, p_hat_i = p_i - lambda (p_i - min(p_i, min_j p_j)) (lambda = 1:
 // method.md §4; 0: the plain p_j - p_i, exact for a linear field with D_i);
-// D_i^-1 := I when det D_i < 0.01 or fewer than 4 neighbours.
+// D_i^-1 := I when det D_i < 0.01 or fewer than 4 neighbours, or when not
+// `correct` (the plain MPS gradient, for comparison).
 struct PressureGradient {
   Vec2 gradient = Vec2::Zero();  // Pa/m
   Mat2 correction_matrix = Mat2::Zero();
@@ -58,7 +59,7 @@ struct PressureGradient {
 };
 
 inline PressureGradient pressure_gradient(const Configuration& c, std::span<const double> p,
-                                          std::size_t i, double min_pressure_weight) {
+                                          std::size_t i, double min_pressure_weight, bool correct = true) {
   constexpr int d = 2;
   const double re2 = c.kernel.re() * c.kernel.re();
   // One pass: sum_j (p_j - p_hat) e_j = sum_j p_j e_j - p_hat sum_j e_j with
@@ -95,7 +96,7 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   out.gradient = scale * Vec2(spx - p_hat * sex, spy - p_hat * sey);
   const Mat2& M = out.correction_matrix;
   const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
-  if (count >= 4 && det >= 0.01) {
+  if (correct && count >= 4 && det >= 0.01) {
     out.gradient = Vec2(M(1, 1) * out.gradient.x() - M(0, 1) * out.gradient.y(),
                         M(0, 0) * out.gradient.y() - M(1, 0) * out.gradient.x()) / det;
     out.corrected = true;

@@ -115,6 +115,7 @@ class Solver {
   Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, const Checkpoint* from = nullptr);
   std::uint64_t compute_fingerprint() const;
   static std::pair<double, double> surface_calibration(const Solver& s);  // {surface_offset, gauge_offset}
+  void check_scene() const;  // physical nonsense the schema cannot see (scene.cpp)
   void build_scene();
   struct Cell {
     double y, volume, pressure;  // centre (m), m^2, Pa
