@@ -115,6 +115,9 @@ TEST_CASE("the monitor finds fluid outside the domain and names the particle", "
   std::vector<Vec2> r, v;
   for (std::size_t i = 0; i < s.particles().size(); ++i)
     if (s.particles().kind[i] == Kind::fluid) r.push_back(s.particles().position[i]), v.emplace_back(0.0, 0.0);
+  r[8] = Vec2(0.05, 10.0);  // spray far above the walls: it falls back, not outside
+  s.place_fluid(r, v);
+  CHECK(m.check(s).outside == 0);
   r[7] = Vec2(-0.5, 0.02);  // through the left wall
   s.place_fluid(r, v);
   const Health& h = m.check(s, true);

@@ -30,19 +30,13 @@ Monitor::Monitor(const Solver& s, MonitorLimits limits) : limits_(limits) {
   validate(limits_);
   const Particles& p = s.particles();
   const double inf = std::numeric_limits<double>::infinity();
-  x0_ = y0_ = inf, x1_ = y1_ = -inf;
+  x0_ = y0_ = inf, x1_ = -inf;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.kind[i] == Kind::fluid) continue;
     x0_ = std::min(x0_, p.position[i].x()), x1_ = std::max(x1_, p.position[i].x());
-    y0_ = std::min(y0_, p.position[i].y()), y1_ = std::max(y1_, p.position[i].y());
+    y0_ = std::min(y0_, p.position[i].y());
   }
-  if (x0_ > x1_) {  // no walls: no domain to leave
-    x0_ = y0_ = -inf, x1_ = y1_ = inf;
-    return;
-  }
-  for (std::size_t i = 0; i < p.size(); ++i)  // the water may stand above the walls
-    if (p.kind[i] == Kind::fluid) y1_ = std::max(y1_, p.position[i].y());
-  y1_ += y1_ - y0_;
+  if (x0_ > x1_) x0_ = y0_ = -inf, x1_ = inf;  // no walls: no domain to leave
 }
 
 const Health& Monitor::check(const Solver& s, bool totals) {
@@ -62,7 +56,7 @@ const Health& Monitor::check(const Solver& s, bool totals) {
       if (h.non_finite++ == 0) h.non_finite_at = k;
       continue;
     }
-    if (r.x() < x0_ || r.x() > x1_ || r.y() < y0_ || r.y() > y1_)
+    if (r.x() < x0_ || r.x() > x1_ || r.y() < y0_)  // open upwards (monitor.hpp)
       if (h.outside++ == 0) h.outside_at = k;
     const double compression = p.number_density[i] / n0 - 1.0;
     if (compression > worst_compression) worst_compression = compression, h.compression_at = k;
@@ -94,8 +88,8 @@ std::optional<std::string> Monitor::failure(const Solver& s) const {
     return where(h_.non_finite_at, "has a non-finite position, velocity or number density (" +
                                        std::to_string(h_.non_finite) + " fluid particles)");
   if (h_.outside > 0)
-    return where(h_.outside_at, "left the domain x in [" + number(x0_) + ", " + number(x1_) + "], y in [" +
-                                    number(y0_) + ", " + number(y1_) + "] m (" + std::to_string(h_.outside) +
+    return where(h_.outside_at, "left the domain x in [" + number(x0_) + ", " + number(x1_) + "], y >= " +
+                                    number(y0_) + " m (" + std::to_string(h_.outside) +
                                     " fluid particles outside)");
   if (h_.max_compression > limits_.max_compression)
     return where(h_.compression_at, "is compressed to n / n0 - 1 = " + number(h_.max_compression) +

@@ -42,8 +42,11 @@ struct Health {
 class Monitor {
  public:
   // The domain is the box of the solid particles at the start, open
-  // upwards to as far again above its top: fluid outside it has gone
-  // through a wall or been flung away.
+  // upwards: fluid outside it has gone through a wall or the bed, or over
+  // a wall and down outside it. Spray flung above the walls falls back (a
+  // dam break's jet up the far wall throws single particles twice as high
+  // as the walls of cases/dam_break.toml); a blow-up upwards is caught by
+  // the step's jump check and the non-finite test.
   Monitor(const Solver& s, MonitorLimits limits);
   // The state after the last step; with `totals`, the energies, volume and
   // surface count too (for a diagnostics row; the checks alone are
@@ -58,7 +61,7 @@ class Monitor {
 
  private:
   MonitorLimits limits_;
-  double x0_, x1_, y0_, y1_;
+  double x0_, x1_, y0_;
   Health h_;
 };
 
