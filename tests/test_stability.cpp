@@ -11,12 +11,14 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
 
 #include "mpe/error.hpp"
 #include "mpe/monitor.hpp"
+#include "mpe/operators.hpp"
 #include "mpe/solver.hpp"
 
 using namespace mpe;
@@ -104,4 +106,59 @@ TEST_CASE("a dam break: the default holds through the impact, each part switched
     CHECK(o.time < def.time);
     CHECK(o.max_compression > def.max_compression);
   }
+}
+
+TEST_CASE("a block with vertical edges at Fr = 0.7: stable, the flow separates behind it", "[stability]") {
+  // A block 0.04 m long and 0.012 m (6 l0) tall slides at Fr = 0.7 in
+  // water 0.04 m deep. In the block's frame the water streams over it in -x;
+  // behind it (x < the block) the stream leaves the block's top edge as a
+  // shear layer over slower water: vorticity dv/dx - du/dy > 0, a
+  // counter-clockwise recirculation. Measured from the particle velocities
+  // (the corrected gradient over fluid neighbours, operators.hpp).
+  omp_set_num_threads(1);
+  Case c;
+  c.depth = 0.04;
+  c.l0 = 0.002;
+  c.settle_time = 0;
+  c.add_tank(0.0, 0.5, 0.08);
+  const double U = 0.7 * std::sqrt(c.g * c.depth), L = 0.04, H = 0.012, x0 = 0.1;
+  BodySpec b;
+  b.x_center = x0;
+  b.shape = {"block", Params("body.0.shape").set("length", L).set("height", H)};
+  b.motion = {"instantaneous", Params("body.0.motion").set("speed", U)};
+  c.bodies.push_back(b);
+  c.t_end = 0.25;
+  Solver s(c);
+  Monitor m(s, c.monitor);
+  double worst_compression = 0, closest = 1;
+  while (s.time() < c.t_end) {
+    s.step();
+    const Health& h = m.check(s);
+    INFO("t = " << s.time() << ": " << m.failure(s).value_or(""));
+    REQUIRE_FALSE(m.failure(s));
+    worst_compression = std::max(worst_compression, h.max_compression);
+    closest = std::min(closest, h.min_pair_distance);
+  }
+  const Particles& p = s.particles();
+  const Configuration conf{p.position, p.kind, p.number_density, s.neighbours(), s.kernel(), s.lattice()};
+  const double xb = x0 + U * s.time();  // the block's centre now
+  // Mean vorticity in boxes H high over the bed: behind the block (its wake,
+  // 2 H long), and far ahead of it (undisturbed water, for scale).
+  auto mean_vorticity = [&](double xa, double xc) {
+    double sum = 0;
+    int count = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec2& r = p.position[i];
+      if (p.kind[i] != Kind::fluid || r.x() < xa || r.x() > xc || r.y() > 1.5 * H) continue;
+      const Mat2 G = velocity_gradient(conf, p.velocity, i, true);
+      sum += G(1, 0) - G(0, 1);
+      ++count;
+    }
+    return count ? sum / count : 0.0;
+  };
+  const double wake = mean_vorticity(xb - L / 2 - 2 * H, xb - L / 2), ahead = mean_vorticity(0.4, 0.45);
+  std::printf("block at Fr 0.7: wake vorticity %.2f U/H, far ahead %.3f U/H; worst n/n0 - 1 %.3f, closest pair %.3f l0\n",
+              wake * H / U, ahead * H / U, worst_compression, closest);
+  CHECK(wake * H / U > 0.3);
+  CHECK(std::abs(ahead) * H / U < 0.1 * wake * H / U);
 }
