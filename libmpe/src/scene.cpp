@@ -38,9 +38,9 @@ void Solver::check_scene() const {
     const SeabedMotion& m = *motions_[b];
     const double xc = case_.bodies[b].x_center;
     const bool deforming = case_.bodies[b].mode == "deforming";
-    double tallest = 0;
-    const double w = deforming ? f.extent() : f.half_width();
-    for (int k = 0; k <= 2000; ++k) tallest = std::max(tallest, f.surface(-w + w * k / 1000.0));
+    double tallest = 0;  // of a rigid body
+    for (int k = 0; !deforming && k <= 2000; ++k)
+      tallest = std::max(tallest, f.surface(f.half_width() * (k / 1000.0 - 1)));
     // A rigid body's outer layer sits l0/2 inside its surface: below a
     // spacing of height it is not a spacing clear of the bed's top row (l0/2
     // under y = 0), and the body is bed roughness, not a shape. (Lee's bump
