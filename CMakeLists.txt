@@ -20,6 +20,16 @@ option(MPE_BUILD_PYTHON "Build the Python module in-tree (build/python)" ON)
 # other processors than the one that builds it.
 option(MPE_NATIVE "Compile libmpe for the building machine's processor (-march=native)" ON)
 
+# AddressSanitizer and UndefinedBehaviorSanitizer over everything built here
+# (README, "Sanitizers"). The Python module is left out: python would need
+# the sanitizer's runtime preloaded.
+option(MPE_SANITIZE "Build with -fsanitize=address,undefined (a separate build directory)" OFF)
+if(MPE_SANITIZE)
+  set(MPE_BUILD_PYTHON OFF)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)  # Debian's package reports 1.4.2: no version here
 find_package(OpenMP REQUIRED COMPONENTS CXX)

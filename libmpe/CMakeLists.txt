@@ -30,6 +30,9 @@ target_link_libraries(libmpe
   PRIVATE nanoflann::nanoflann tomlplusplus::tomlplusplus
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_options(libmpe PRIVATE -Wall -Wextra)
+if(MPE_SANITIZE)  # a program linking the installed library needs the runtimes too
+  target_link_options(libmpe INTERFACE -fsanitize=address,undefined)
+endif()
 if(MPE_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native MPE_HAS_MARCH_NATIVE)
