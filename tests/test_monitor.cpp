@@ -128,6 +128,32 @@ TEST_CASE("the monitor finds fluid outside the domain and names the particle", "
   CHECK_THAT(*why, Catch::Contains("left the domain") && Catch::Contains("(-0.5, 0.02) m"));
 }
 
+TEST_CASE("a diagnostics row holds the worst of every check since the row before", "[monitor]") {
+  omp_set_num_threads(1);
+  Case c = test::tank();
+  Solver s(c);
+  Monitor m(s, c.monitor);
+  m.check(s, true);
+  const double calm = *m.row()[4];  // min_pair_distance, l0
+  std::vector<Vec2> r, v;
+  for (std::size_t i = 0; i < s.particles().size(); ++i)
+    if (s.particles().kind[i] == Kind::fluid) r.push_back(s.particles().position[i]), v.emplace_back(0.0, 0.0);
+  const std::vector<Vec2> rest = r;
+  r[8] = r[9] + Vec2(0.3 * c.l0, 0.0);  // a pair closing, between two rows
+  s.place_fluid(r, v);
+  s.step();  // the closest pair is measured at r*, in the step
+  m.check(s);
+  s.place_fluid(rest, v);
+  s.step();
+  m.check(s, true);
+  CHECK(m.check(s, true).min_pair_distance > 0.9);
+  const auto spike = m.row();
+  CHECK(*spike[4] < 0.35);
+  CHECK(*spike[4] < calm);
+  m.check(s, true);
+  CHECK(*m.row()[4] > 0.9);  // the next row starts afresh
+}
+
 TEST_CASE("monitor limits out of range are refused before anything runs", "[monitor]") {
   Case c = test::tank();
   c.monitor.max_compression = 0;

@@ -73,6 +73,12 @@ const Health& Monitor::check(const Solver& s, bool totals) {
   h.min_pair_distance = h.pair_at >= 0 ? std::sqrt(closest) / c.l0 : 0.0;
   h.max_speed = std::sqrt(speed2);
   h_ = h;
+  if (fresh_) worst_ = h, fresh_ = false;
+  worst_.max_compression = std::max(worst_.max_compression, h.max_compression);
+  if (h.pair_at >= 0 && (worst_.pair_at < 0 || h.min_pair_distance < worst_.min_pair_distance))
+    worst_.min_pair_distance = h.min_pair_distance, worst_.pair_at = h.pair_at;
+  worst_.max_speed = std::max(worst_.max_speed, h.max_speed);
+  worst_.outside = std::max(worst_.outside, h.outside);
   return h_;
 }
 
@@ -108,9 +114,13 @@ const std::vector<std::string>& Monitor::columns() {
   return names;
 }
 
-std::vector<std::optional<double>> Monitor::row() const {
-  return {h_.kinetic_energy, h_.potential_energy, h_.volume, h_.max_compression, h_.min_pair_distance,
-          h_.max_speed, static_cast<double>(h_.outside), static_cast<double>(h_.surface)};
+std::vector<std::optional<double>> Monitor::row() {
+  const Health& w = fresh_ ? h_ : worst_;
+  std::vector<std::optional<double>> r{h_.kinetic_energy, h_.potential_energy, h_.volume, w.max_compression,
+                                       w.min_pair_distance, w.max_speed, static_cast<double>(w.outside),
+                                       static_cast<double>(h_.surface)};
+  fresh_ = true;
+  return r;
 }
 
 }  // namespace mpe

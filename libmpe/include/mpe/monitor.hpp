@@ -44,9 +44,9 @@ class Monitor {
   // The domain is the box of the solid particles at the start, open
   // upwards: fluid outside it has gone through a wall or the bed, or over
   // a wall and down outside it. Spray flung above the walls falls back (a
-  // dam break's jet up the far wall throws single particles twice as high
-  // as the walls of cases/dam_break.toml); a blow-up upwards is caught by
-  // the step's jump check and the non-finite test.
+  // dam break's jet up the far wall throws single particles higher than
+  // twice the column, README "Where the method holds"); a blow-up upwards
+  // is caught by the step's jump check and the non-finite test.
   Monitor(const Solver& s, MonitorLimits limits);
   // The state after the last step; with `totals`, the energies, volume and
   // surface count too (for a diagnostics row; the checks alone are
@@ -55,14 +55,19 @@ class Monitor {
   // Why the state of the last check() breaks a limit, naming the step, the
   // time, the particle, its position and the cause; empty if it does not.
   std::optional<std::string> failure(const Solver& s) const;
-  // The columns of diagnostics.csv (after t) and a row of them.
+  // The columns of diagnostics.csv (after t) and a row of them: the totals
+  // of the last check(s, true), and the worst compression, closest pair,
+  // largest speed and outside count of every check since the last row (a
+  // spike between two frames is not missed).
   static const std::vector<std::string>& columns();
-  std::vector<std::optional<double>> row() const;
+  std::vector<std::optional<double>> row();
 
  private:
   MonitorLimits limits_;
   double x0_, x1_, y0_;
   Health h_;
+  Health worst_;  // since the last row()
+  bool fresh_ = true;
 };
 
 }  // namespace mpe
