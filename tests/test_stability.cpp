@@ -1,7 +1,6 @@
 // Stability where methods fail. A dam break onto a wall, coarse enough for
-// CI: a column 0.1 m wide and 0.2 m high released in a tank 0.4 m long
-// (Martin & Moyce's, Koshizuka & Oka's MPS test); the front strikes the far
-// wall at about 0.2 s. The default is run through the impact beside the
+// CI (cases/dam_break.toml: a column 0.1 m wide and 0.2 m high released in
+// a tank 0.4 m long); the front strikes the far wall at about 0.2 s. The default is run through the impact beside the
 // same scene with one part of the method switched off at a time: the
 // stabilisers, the minimum-pressure gradient (the plain p_j - p_i) and the
 // correction matrix. What each does is printed; the default must be the
@@ -16,6 +15,7 @@
 #include <optional>
 #include <string>
 
+#include "mpe/case_file.hpp"
 #include "mpe/error.hpp"
 #include "mpe/monitor.hpp"
 #include "mpe/operators.hpp"
@@ -25,19 +25,9 @@ using namespace mpe;
 
 namespace {
 
+// cases/dam_break.toml through its impact.
 Case dam_break() {
-  Case c;
-  c.name = "dam_break";
-  c.depth = 0.2;  // the column's height: sets c and the fill's pressure
-  c.l0 = 0.005;
-  // The front runs at about 2 sqrt(g h): c = 10 sqrt(g h) keeps its Mach
-  // number near 0.2.
-  c.sound_speed_factor = 10;
-  c.settle_time = 0;  // no wall holds the column's right side: no relaxation
-  c.fluid.push_back({0.0, 0.1, 0.0, 0.2});
-  c.walls.push_back({-0.04, 0.44, -0.04, 0.0});  // bed
-  c.walls.push_back({-0.04, 0.0, -0.04, 0.6});   // behind the column
-  c.walls.push_back({0.4, 0.44, -0.04, 0.6});    // the wall the front strikes
+  Case c = load_case(MPE_SOURCE_DIR "/cases/dam_break.toml");
   c.t_end = 0.3;
   return c;
 }

@@ -111,6 +111,20 @@ def _sweep(args) -> int:
     return 1 if failed else 0
 
 
+def _stability(args) -> int:
+    from . import stability
+
+    out = Path(args.out or f"out/stability_{'coarse' if args.coarse else 'full'}")
+    rows = stability.stability_map(Path(args.source).resolve(), out, args.docs,
+                                   level="coarse" if args.coarse else "full", scheduler=args.scheduler,
+                                   workers=args.workers, threads=args.threads)
+    errors = [r for r in rows if r["status"] != "ok"]
+    failed = [r for r in rows if r["status"] == "ok" and r["outcome"] == "failed"]
+    print(f"written: {out / 'stability.csv'} ({len(rows) - len(errors) - len(failed)} survived, {len(failed)} "
+          f"failed, {len(errors)} could not run)" + (f"; {Path(args.docs) / 'stability.md'}" if args.docs else ""))
+    return 1 if errors else 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mpe", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -169,6 +183,17 @@ def main(argv=None) -> int:
     w.add_argument("--coarse", action="store_true", help="with --speed-accuracy: a small grid that runs in minutes")
     w.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
     w.set_defaults(func=_sweep)
+
+    m = sub.add_parser("stability", help="run the stability map: scenes where methods fail, one change of the "
+                                         "method at a time; --docs writes DOCS/stability.md")
+    m.add_argument("--coarse", action="store_true", help="the CI slice: the dam break, two variants, 0.25 s")
+    m.add_argument("--docs", help="write DOCS/stability.md and DOCS/stability.png")
+    m.add_argument("--out", help="directory for the runs and stability.csv (default out/stability_<level>)")
+    m.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
+    m.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler (default: a LocalCluster)")
+    m.add_argument("--workers", type=int, default=1, help="LocalCluster worker processes (default 1)")
+    m.add_argument("--threads", type=int, help="OpenMP threads per run (default: the cores over the workers)")
+    m.set_defaults(func=_stability)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

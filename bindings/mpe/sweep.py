@@ -66,9 +66,9 @@ def _crest(m, key):
     return v if v is not None else ""
 
 
-def _row(point, pid, **values):
+def _row(point, pid, columns=COLUMNS, **values):
     """A row of results.csv for `point`: its names, the rest empty unless given."""
-    row = {k: "" for k in COLUMNS}
+    row = {k: "" for k in columns}
     row.update(id=pid, study=point.get("study", ""), variant=point.get("variant", ""), case=point["case"],
                overrides="; ".join(point["overrides"]), **values)
     return row
@@ -132,20 +132,22 @@ def _finished(out: Path, pid):
     return row if row.get("status") == "ok" else None  # failed points run again
 
 
-def write_csv(path: Path, rows):
+def write_csv(path: Path, rows, columns=COLUMNS):
     with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w = csv.DictWriter(f, fieldnames=columns)
         w.writeheader()
         for r in rows:
-            w.writerow({k: r.get(k, "") for k in COLUMNS})
+            w.writerow({k: r.get(k, "") for k in columns})
 
 
-def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="results.csv", log=print):
+def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="results.csv", log=print,
+          run=run_point, columns=COLUMNS):
     """Run `points` (from grid()) on a Dask cluster: the one at `scheduler`
     (an address), else a LocalCluster of `workers` processes. threads:
     OpenMP threads per run (default: the cores shared among the workers).
     Returns the rows, in the order of `points`; writes out/results.csv after
-    every finished point."""
+    every finished point. run(point, out, threads) -> row with `columns`
+    (default run_point, the metrics of COLUMNS; mpe.stability has its own)."""
     from dask.distributed import Client, LocalCluster, as_completed
 
     out = Path(out).resolve()
@@ -167,7 +169,7 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
     log(f"sweep: {len(points)} points, {len(points) - len(pending)} already done, {len(pending)} to run")
 
     def flush():
-        write_csv(out / csv_name, [rows[pid] for pid in ids if rows[pid] is not None])
+        write_csv(out / csv_name, [rows[pid] for pid in ids if rows[pid] is not None], columns)
 
     flush()
     if pending:
@@ -179,19 +181,19 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
         else:
             client = Client(scheduler)
         try:
-            futures = {client.submit(run_point, p, str(out), threads, key=f"mpe-{pid}", pure=False): (p, pid)
+            futures = {client.submit(run, p, str(out), threads, key=f"mpe-{pid}", pure=False): (p, pid)
                        for p, pid in pending}
             for fut in as_completed(futures):
                 p, pid = futures[fut]
                 try:
                     row = fut.result()
                 except Exception as e:  # noqa: BLE001 - the worker itself died
-                    row = _row(p, pid, status="error", error=f"worker lost: {type(e).__name__}: {e}")
+                    row = _row(p, pid, columns, status="error", error=f"worker lost: {type(e).__name__}: {e}")
                 rows[pid] = row
                 _save_row(out, row)
                 flush()
                 log(f"  {pid}: {row['status']}" + (f" ({row['error']})" if row["error"] else
-                                                   f", {float(row['wall_seconds']):.1f} s"))
+                                                   f", {float(row['wall_seconds'] or 0):.1f} s"))
         finally:
             client.close()
             if cluster is not None:

@@ -1,0 +1,33 @@
+"""The stability map's CI slice: python -m mpe stability --coarse runs the
+dam break through its impact with the default and the plain pressure
+gradient as a sweep, and writes the table and figure."""
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("dask.distributed")
+
+SOURCE = Path(os.environ.get("MPE_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+
+
+def test_the_coarse_stability_map_finds_the_default_stable_and_the_plain_gradient_not(tmp_path):
+    out, docs = tmp_path / "map", tmp_path / "docs"
+    cmd = [sys.executable, "-m", "mpe", "stability", "--coarse", "--out", str(out), "--docs", str(docs),
+           "--source", str(SOURCE), "--threads", "1"]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stdout + run.stderr
+    rows = {r["variant"]: r for r in csv.DictReader(open(out / "stability.csv"))}
+    assert rows["default"]["status"] == "ok" and rows["default"]["outcome"] == "survived"
+    assert float(rows["default"]["t_reached"]) == pytest.approx(0.25, abs=1e-3)
+    # Measured: compressed past 0.3 at 0.19 s, at the left wall; the default's worst is 0.15.
+    plain = rows["plain gradient (λ = 0)"]
+    assert plain["outcome"] == "failed" and "compressed" in plain["cause"]
+    assert float(plain["t_reached"]) < 0.25
+    assert float(plain["max_compression"]) > 0.3 > float(rows["default"]["max_compression"])
+    text = (docs / "stability.md").read_text()
+    assert "| dam_break | 0.005 m | ✓" in text and "**✗ 0.191 s** compressed" in text
+    assert (docs / "stability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
