@@ -25,9 +25,11 @@ using namespace mpe;
 
 namespace {
 
-// cases/dam_break.toml through its impact.
+// cases/dam_break.toml through its impact, with the library's default
+// boundary (the case's own, wall_particles, holds more: the test below).
 Case dam_break() {
   Case c = load_case(MPE_SOURCE_DIR "/cases/dam_break.toml");
+  c.boundary = {"extrapolated", Params("boundary")};
   c.t_end = 0.3;
   return c;
 }
@@ -151,4 +153,28 @@ TEST_CASE("a block with vertical edges at Fr = 0.7: stable, the flow separates b
               wake * H / U, ahead * H / U, worst_compression, closest);
   CHECK(wake * H / U > 0.3);
   CHECK(std::abs(ahead) * H / U < 0.1 * wake * H / U);
+}
+
+TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kept within 0.5 %", "[stability]") {
+  // Impact, a jet up the far wall, overturning and reconnection, 1 s. With
+  // its walls' own EOS pressure (boundary "wall_particles"): with the
+  // extrapolated pressure a particle thrown alone up the wall at the
+  // impact passes through the left wall at 0.9 s.
+  omp_set_num_threads(1);
+  const Case c = load_case(MPE_SOURCE_DIR "/cases/dam_break.toml");
+  REQUIRE(c.t_end == 1.0);
+  Solver s(c);
+  Monitor m(s, c.monitor);
+  const double volume0 = m.check(s, true).volume;
+  double worst_change = 0;
+  while (s.time() < c.t_end - 1e-9) {
+    s.step();
+    m.check(s);
+    INFO("t = " << s.time() << ": " << m.failure(s).value_or(""));
+    REQUIRE_FALSE(m.failure(s));
+    if (s.steps() % 200 == 0) worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
+  }
+  worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
+  std::printf("dam break to 1 s: volume within %.3f %% (sampled every 200 steps)\n", 100 * worst_change);
+  CHECK(worst_change < 0.005);  // 0.385 % measured
 }

@@ -67,10 +67,10 @@ COLUMNS = ["id", "scene", "variant", "resolution", "case", "overrides", "status"
 def points(source, level="full"):
     """The grid: every scene with every variant at its l0, and with
     FINE_VARIANTS at half of it; "coarse": the CI slice, the dam break to
-    0.25 s with the default and the plain gradient at the scene's l0."""
+    0.3 s with the default and no stabiliser at the scene's l0."""
     source = Path(source)
     if level == "coarse":
-        scenes, variants, halves = {"dam_break": SCENES["dam_break"]}, ["default", "plain gradient (λ = 0)"], [1]
+        scenes, variants, halves = {"dam_break": SCENES["dam_break"]}, ["default", "no stabiliser"], [1]
     else:
         scenes, variants, halves = SCENES, list(VARIANTS), [1, 2]
     out = []
@@ -79,7 +79,7 @@ def points(source, level="full"):
         l0 = _core.load_case(str(source / case), overrides).l0
         for half in halves:
             for variant in (variants if half == 1 else FINE_VARIANTS):
-                extra = ["time.end=0.25"] if level == "coarse" else []
+                extra = ["time.end=0.3"] if level == "coarse" else []
                 out.append({"case": str((source / case).resolve()), "scene": scene, "variant": variant,
                             "resolution": f"l0 = {l0 / half:g} m",
                             "overrides": overrides + VARIANTS[variant] + extra +

@@ -1,6 +1,6 @@
 """The stability map's CI slice: python -m mpe stability --coarse runs the
-dam break through its impact with the default and the plain pressure
-gradient as a sweep, and writes the table and figure."""
+dam break through its impact with the default and with no stabiliser as a
+sweep, and writes the table and figure."""
 import csv
 import os
 import subprocess
@@ -14,7 +14,7 @@ pytest.importorskip("dask.distributed")
 SOURCE = Path(os.environ.get("MPE_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 
 
-def test_the_coarse_stability_map_finds_the_default_stable_and_the_plain_gradient_not(tmp_path):
+def test_the_coarse_stability_map_finds_the_default_stable_and_no_stabiliser_not(tmp_path):
     out, docs = tmp_path / "map", tmp_path / "docs"
     cmd = [sys.executable, "-m", "mpe", "stability", "--coarse", "--out", str(out), "--docs", str(docs),
            "--source", str(SOURCE), "--threads", "1"]
@@ -22,12 +22,12 @@ def test_the_coarse_stability_map_finds_the_default_stable_and_the_plain_gradien
     assert run.returncode == 0, run.stdout + run.stderr
     rows = {r["variant"]: r for r in csv.DictReader(open(out / "stability.csv"))}
     assert rows["default"]["status"] == "ok" and rows["default"]["outcome"] == "survived"
-    assert float(rows["default"]["t_reached"]) == pytest.approx(0.25, abs=1e-3)
-    # Measured: compressed past 0.3 at 0.19 s, at the left wall; the default's worst is 0.15.
-    plain = rows["plain gradient (λ = 0)"]
-    assert plain["outcome"] == "failed" and "compressed" in plain["cause"]
-    assert float(plain["t_reached"]) < 0.25
-    assert float(plain["max_compression"]) > 0.3 > float(rows["default"]["max_compression"])
+    assert float(rows["default"]["t_reached"]) == pytest.approx(0.3, abs=1e-3)
+    # Measured: a pair 0.006 l0 apart at 0.238 s; the default's closest is 0.13 l0.
+    bare = rows["no stabiliser"]
+    assert bare["outcome"] == "failed" and "neighbour" in bare["cause"]
+    assert float(bare["t_reached"]) < 0.3
+    assert float(bare["min_pair_distance"]) < 0.02 < float(rows["default"]["min_pair_distance"])
     text = (docs / "stability.md").read_text()
-    assert "| dam_break | 0.005 m | ✓" in text and "**✗ 0.191 s** compressed" in text
+    assert "| dam_break | 0.005 m | ✓" in text and "**✗ 0.238 s** pair collapse" in text
     assert (docs / "stability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
