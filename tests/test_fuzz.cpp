@@ -7,6 +7,7 @@
 // timeout) fails the test. Seeded: the same mutants every run.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
