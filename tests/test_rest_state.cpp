@@ -70,7 +70,8 @@ Rest hold(const std::string& scene, double depth) {
     b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.0)};
     c.bodies.push_back(b);
   }
-  for (double f : {0.1, 0.3, 0.45, 0.5, 0.55, 0.7, 0.9}) c.gauges.push_back({"g", f * length});
+  for (double f : {0.1, 0.3, 0.45, 0.5, 0.55, 0.7, 0.9})
+    c.gauges.push_back({"x" + std::to_string(f), f * length});  // names are unique (Case::validate)
   Solver s(c);
   const auto gauges = make_gauges(c, s.gauge_offset());
   // The pressure the bed carries, that of the depth over it (the layer stands

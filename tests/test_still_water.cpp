@@ -2,8 +2,10 @@
 // 0.5 m x 0.04 m tank at l0 = 0.002 m, with the default start and
 // stabiliser, held to the accuracy issue's targets.
 #include <catch2/catch.hpp>
+
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "mpe/case.hpp"
 #include "mpe/diagnostics.hpp"
@@ -17,7 +19,7 @@ TEST_CASE("still water stays still for 2 s (default stabiliser)", "[physics][sti
   c.depth = 0.04;
   c.l0 = 0.002;
   c.add_tank(0.0, 0.5, 0.08);
-  for (double x : {0.05, 0.25, 0.45}) c.gauges.push_back({"g", x});
+  for (double x : {0.05, 0.25, 0.45}) c.gauges.push_back({"x" + std::to_string(x), x});
   Solver s(c);
   REQUIRE(s.counts().fluid == 5000);
   const auto gauges = make_gauges(c, s.gauge_offset());
