@@ -17,6 +17,7 @@
 #include "mpe/boundary.hpp"
 #include "mpe/case_file.hpp"
 #include "mpe/gauge.hpp"
+#include "mpe/monitor.hpp"
 #include "mpe/registry.hpp"
 #include "mpe/runner.hpp"
 #include "mpe/solver.hpp"
@@ -107,17 +108,23 @@ py::array view(const std::vector<Vec2>& v, py::handle owner) {
 }
 
 // The solver with the case's gauges, referenced and sampled as the runner
-// does it, so a scripted run records the series gauges.csv would hold.
+// does it, so a scripted run records the series gauges.csv would hold, and
+// the stability monitor checking every step as a run's does.
 struct Simulation {
   // Ctrl-C while the scene relaxes raises KeyboardInterrupt from the constructor.
   explicit Simulation(const Case& c)
       : solver(c, [](double, double) { return check_signals(), true; }),
+        monitor(solver, c.monitor),
         gauges(make_gauges(c, solver.gauge_offset())),
         cadence{c.gauge_interval} {
     sample();
   }
+  // A step past a monitor limit raises RunError naming the step, time,
+  // particle and cause; the state stays as that step left it, to inspect.
   void step() {
     solver.step();
+    monitor.check(solver);
+    if (auto why = monitor.failure(solver)) throw RunError(*why);
     if (!gauges.empty() && (cadence.interval <= 0 || cadence.due(solver.time()))) sample();
   }
   void sample() {
@@ -134,6 +141,7 @@ struct Simulation {
   }
 
   Solver solver;
+  Monitor monitor;
   std::vector<WaveGauge> gauges;
   Cadence cadence;
   std::vector<double> times, elevations;  // elevations: row per sample, NaN = no reading
@@ -278,7 +286,7 @@ PYBIND11_MODULE(_core, m) {
                s.step();
                Simulation::check_signals();
              }
-           }, "n"_a = 1, "Advance n time steps.")
+           }, "n"_a = 1, "Advance n time steps; RunError when a step breaks a monitor limit (case.monitor_*).")
       .def("advance", [](Simulation& s, double duration) {
              const double end = s.solver.time() + duration;
              while (s.solver.time() < end - 1e-12) {
@@ -286,6 +294,17 @@ PYBIND11_MODULE(_core, m) {
                Simulation::check_signals();
              }
            }, "duration"_a, "Advance by at least `duration` seconds (whole steps).")
+      .def("health", [](Simulation& s) {
+             const Health& h = s.monitor.check(s.solver, true);
+             py::dict d;
+             d["kinetic_energy"] = h.kinetic_energy, d["potential_energy"] = h.potential_energy;
+             d["volume"] = h.volume, d["max_compression"] = h.max_compression;
+             d["min_pair_distance"] = h.min_pair_distance, d["max_speed"] = h.max_speed;
+             d["outside"] = h.outside, d["non_finite"] = h.non_finite, d["surface"] = h.surface;
+             return d;
+           }, "The stability monitor's figures for the present state, as diagnostics.csv records them: "
+              "energies (J/m), volume (m^2), worst n/n0 - 1, closest pair / l0, largest speed (m/s), "
+              "counts of fluid particles outside the domain, non-finite, on the free surface.")
       .def_property_readonly("time", [](const Simulation& s) { return s.solver.time(); })
       .def_property_readonly("steps", [](const Simulation& s) { return s.solver.steps(); })
       .def_property_readonly("dt", [](const Simulation& s) { return s.solver.dt(); })

@@ -89,6 +89,25 @@ def test_arrays_are_views_of_the_live_state():
     assert np.all(pos[fluid, 1] > 0)
 
 
+def test_scripted_steps_are_watched_by_the_stability_monitor():
+    c = small_tank()
+    sim = mpe.Simulation(c)
+    sim.step(10)
+    h = sim.health()
+    # Still water: nothing outside, nothing non-finite, the fill's volume, packing near n0.
+    assert h["outside"] == 0 and h["non_finite"] == 0
+    assert math.isclose(h["volume"], 0.3 * 0.04, rel_tol=0.02)
+    assert 0 < h["max_compression"] < 0.1 and 0.5 < h["min_pair_distance"] < 1.01
+    assert 0 < h["surface"] < sim.counts["fluid"]
+    # A limit the state already breaks (the bed rows sit ~4 % above n0 at k_c = 5):
+    # the next step raises, naming the cause, as a run stops with exit 1.
+    c.monitor_max_compression = 0.001
+    tight = mpe.Simulation(c)
+    with pytest.raises(mpe.RunError, match=r"\(step 1\): fluid particle \d+ at .* compressed"):
+        tight.step(5)
+    assert tight.steps == 1
+
+
 def test_surface_levels_are_the_gauges_readings_from_h():
     c = small_tank(l0=0.004, length=0.3)
     c.add_gauge("a", 0.1)
