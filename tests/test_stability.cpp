@@ -178,3 +178,32 @@ TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kep
   std::printf("dam break to 1 s: volume within %.3f %% (sampled every 200 steps)\n", 100 * worst_change);
   CHECK(worst_change < 0.005);  // 0.385 % measured
 }
+
+TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept within 0.5 %", "[stability]") {
+  // cases/oscillating_large.toml: a bump 0.3 h tall swept over its own
+  // length at Fr 0.63; the waves it makes reach 0.3 h.
+  omp_set_num_threads(1);
+  const Case c = load_case(MPE_SOURCE_DIR "/cases/oscillating_large.toml");
+  REQUIRE(c.t_end == 2.0);
+  Solver s(c);
+  Monitor m(s, c.monitor);
+  const double volume0 = m.check(s, true).volume;
+  double worst_change = 0, crest = 0;
+  while (s.time() < c.t_end - 1e-9) {
+    s.step();
+    m.check(s);
+    INFO("t = " << s.time() << ": " << m.failure(s).value_or(""));
+    REQUIRE_FALSE(m.failure(s));
+    if (s.steps() % 100 == 0) {
+      worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
+      const Particles& p = s.particles();
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.kind[i] == Kind::fluid) crest = std::max(crest, p.position[i].y() - c.depth);
+    }
+  }
+  worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
+  std::printf("oscillating MSD, stroke 0.2 m at Fr 0.63, 2 s: volume within %.3f %%, highest particle %.2f h above h\n",
+              100 * worst_change, crest / c.depth);
+  CHECK(crest > 0.15 * c.depth);  // large amplitude: the waves are not small
+  CHECK(worst_change < 0.005);
+}

@@ -114,9 +114,9 @@ def _sweep(args) -> int:
 def _stability(args) -> int:
     from . import stability
 
-    out = Path(args.out or f"out/stability_{'coarse' if args.coarse else 'full'}")
-    rows = stability.stability_map(Path(args.source).resolve(), out, args.docs,
-                                   level="coarse" if args.coarse else "full", scheduler=args.scheduler,
+    level = "coarse" if args.coarse else args.level
+    out = Path(args.out or f"out/stability_{level}")
+    rows = stability.stability_map(Path(args.source).resolve(), out, args.docs, level=level, scheduler=args.scheduler,
                                    workers=args.workers, threads=args.threads)
     errors = [r for r in rows if r["status"] != "ok"]
     failed = [r for r in rows if r["status"] == "ok" and r["outcome"] == "failed"]
@@ -186,7 +186,10 @@ def main(argv=None) -> int:
 
     m = sub.add_parser("stability", help="run the stability map: scenes where methods fail, one change of the "
                                          "method at a time; --docs writes DOCS/stability.md")
-    m.add_argument("--coarse", action="store_true", help="the CI slice: the dam break, two variants, 0.25 s")
+    m.add_argument("--coarse", action="store_true", help="the CI slice: the dam break, two variants, 0.3 s")
+    m.add_argument("--level", choices=["full", "base"], default="full",
+                   help="full: every scene and variant at the scenes' l0, and the default and the parts switched "
+                        "off at half of it; base: the scenes' l0 only (a ninth of the cost)")
     m.add_argument("--docs", help="write DOCS/stability.md and DOCS/stability.png")
     m.add_argument("--out", help="directory for the runs and stability.csv (default out/stability_<level>)")
     m.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")

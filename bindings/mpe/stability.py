@@ -37,6 +37,10 @@ SCENES = {
                      _SHORT_FLUME + ['body.0.shape={type="block",length=0.04,height=0.012}',
                                      f"body.0.motion.speed={0.7 * _C0!r}", "time.end=0.5"]),
                     "a block with vertical edges at Fr 0.7: separation"),
+    "oscillating_large": (("cases/oscillating_large.toml", []),
+                          "an oscillating MSD, a bump 0.3 h tall swept over its length at Fr 0.63"),
+    "oscillating_tall": (("cases/oscillating_large.toml", ["body.0.shape.height=0.05"]),
+                         "the same with the bump h/2 tall"),
     "lee_fr082": (_lee(0.82), "Lee's semi-ellipse at Fr 0.82"),
     "lee_fr101": (_lee(1.01), "Lee's semi-ellipse at Fr 1.01"),
     "lee_fr120": (_lee(1.2), "Lee's semi-ellipse at Fr 1.2 (supercritical)"),
@@ -64,15 +68,21 @@ COLUMNS = ["id", "scene", "variant", "resolution", "case", "overrides", "status"
            "particles", "steps", "wall_seconds"]
 
 
+LEVELS = ("full", "base", "coarse")
+
+
 def points(source, level="full"):
-    """The grid: every scene with every variant at its l0, and with
-    FINE_VARIANTS at half of it; "coarse": the CI slice, the dam break to
-    0.3 s with the default and no stabiliser at the scene's l0."""
+    """The grid: "full", every scene with every variant at its l0, and with
+    FINE_VARIANTS at half of it; "base", at the scenes' l0 only (a ninth of
+    the full grid's cost); "coarse": the CI slice, the dam break to 0.3 s
+    with the default and no stabiliser at the scene's l0."""
     source = Path(source)
+    if level not in LEVELS:
+        raise ValueError(f"level = {level!r} is not one of {', '.join(LEVELS)}")
     if level == "coarse":
         scenes, variants, halves = {"dam_break": SCENES["dam_break"]}, ["default", "no stabiliser"], [1]
     else:
-        scenes, variants, halves = SCENES, list(VARIANTS), [1, 2]
+        scenes, variants, halves = SCENES, list(VARIANTS), [1, 2] if level == "full" else [1]
     out = []
     for scene, ((case, overrides), _) in scenes.items():
         from . import _core
