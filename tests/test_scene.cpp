@@ -90,6 +90,32 @@ TEST_CASE("bodies are body-fitted and displace the fluid", "[scene][msd]") {
   CHECK(msd > 20);  // ~ arc length / l0
 }
 
+TEST_CASE("a rigid body's layers reach down to the fluid's first row: no slot under its feet", "[scene][msd]") {
+  // The lowest particle of each outer layer, on each side, at y = l0/2 (a
+  // spacing above the bed's top row): higher, it leaves a slot under the
+  // body into which a moving body drives the water ahead of it.
+  for (const char* shape : {"semi_ellipse", "block"}) {
+    INFO(shape);
+    Case c = tank();
+    BodySpec b;
+    b.x_center = 0.05;
+    b.shape = {shape, Params("body.0.shape").set("length", 0.049).set("height", 0.02)};
+    b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.5)};
+    c.bodies.push_back(b);
+    c.t_end = 0.02;
+    Solver s(c);
+    const auto& p = s.particles();
+    double left = 1e9, right = 1e9;  // lowest y of the body's outer (msd) layers on each side
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.body[i] != 0 || p.kind[i] != Kind::msd) continue;
+      double& side = p.position[i].x() < 0.05 ? left : right;
+      side = std::min(side, p.position[i].y());
+    }
+    CHECK(left == Approx(0.5 * c.l0).epsilon(0.02));
+    CHECK(right == Approx(0.5 * c.l0).epsilon(0.02));
+  }
+}
+
 TEST_CASE("a deforming bed carries its shape on the bed's own particles", "[scene][msd]") {
   // A Gaussian 0.5 l0 high: too thin for a rigid body, carried by the bed.
   const double A = 0.001, beta = 4000, xc = 0.04, U = 0.2;

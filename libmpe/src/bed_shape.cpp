@@ -38,7 +38,7 @@ std::vector<Vec2> BedShape::layer(int k, double l0) const {
     const double slope = (height(sr) - height(sl)) / (sr - sl);
     const Vec2 inward = Vec2(slope, -1.0).normalized();
     const Vec2 p = Vec2(s, height(s)) + (k + 0.5) * l0 * inward;
-    if (p.y() > 0 && inside(p.x(), p.y() + 1e-9 * l0)) line.push_back(p);
+    if (p.y() >= 0.5 * l0 && inside(p.x(), p.y() + 1e-9 * l0)) line.push_back(p);
   }
   return resample_polyline(line, l0);
 }

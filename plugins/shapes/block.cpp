@@ -30,9 +30,10 @@ class Block final : public BedShape {
       auto pts = resample_polyline(seg, l0);
       out.insert(out.end(), pts.begin() + (skip_first ? 1 : 0), pts.end());
     };
-    add({Vec2(-x, 0.0), Vec2(-x, top)}, false);
+    const double foot = std::min(0.5 * l0, top);  // bed_shape.hpp
+    add({Vec2(-x, foot), Vec2(-x, top)}, false);
     add({Vec2(-x, top), Vec2(x, top)}, true);
-    add({Vec2(x, top), Vec2(x, 0.0)}, true);
+    add({Vec2(x, top), Vec2(x, foot)}, true);
     return out;
   }
 

@@ -28,7 +28,7 @@ class SemiEllipse final : public BedShape {
       const Vec2 p(a_ * std::cos(th), b_ * std::sin(th));
       const Vec2 inward = -Vec2(b_ * std::cos(th), a_ * std::sin(th)).normalized();
       const Vec2 q = p + (k + 0.5) * l0 * inward;
-      if (q.y() > 0 && inside(q.x(), q.y())) line.push_back(q);
+      if (q.y() >= 0.5 * l0 && inside(q.x(), q.y())) line.push_back(q);  // feet: bed_shape.hpp
     }
     return resample_polyline(line, l0);
   }

@@ -26,8 +26,13 @@ class BedShape {
   // points at arc-length spacing close to l0, relative to (x_c, 0). Half a
   // spacing inside, as the flat bed's top row sits half a spacing below y = 0:
   // the fluid then meets the surface where the shape puts it (on the surface
-  // itself, the body would stand l0/2 taller than its shape). The default
-  // walks the graph y = f(s); shapes with corners override it.
+  // itself, the body would stand l0/2 taller than its shape). A layer's feet
+  // sit at y = l0/2, level with the fluid's first row and a spacing above
+  // the bed's top row: a foot higher up (the resampled line's first point
+  // above y = 0 is dropped, the next is near l0) leaves a slot between body
+  // and bed into which a moving body drives the water ahead of it and
+  // pinches it there. The default walks the graph y = f(s); shapes with
+  // corners override it.
   virtual std::vector<Vec2> layer(int k, double l0) const;
 };
 
