@@ -11,7 +11,12 @@ target_compile_definitions(mpe_tests PRIVATE
   MPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MPE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 # Physics tests run for seconds to minutes; ctest -j2 spreads them over the
 # cores, one OpenMP thread each (oversubscribed OpenMP threads spin at barriers).
-catch_discover_tests(mpe_tests PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1)
+# Their scratch files go under the build tree (TMPDIR, which
+# std::filesystem::temp_directory_path() reads): two builds' suites run at
+# once (build and build-asan) do not remove each other's runs.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+catch_discover_tests(mpe_tests PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1
+                     ENVIRONMENT_MODIFICATION TMPDIR=set:${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # A project outside this tree finds the installed package and links mpe::mpe.
 add_test(NAME install_consumer
