@@ -4,6 +4,7 @@
 // Gauges read eta from the still-water level h (no reading of their own at
 // t = 0 is subtracted), so an offset of the start shows as well as a drift.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -55,7 +56,9 @@ Rest hold(const std::string& scene, double depth) {
   Case c;
   c.depth = depth;
   c.l0 = 0.002;
-  const double length = 0.3;
+  // The Gaussian widens with depth: at h = 0.05 m a 0.3 m tank would cut it
+  // 0.36 l0 high at the walls, which the scene refuses (scene.cpp).
+  const double length = scene == "gauss" ? std::max(0.3, 8.4 * depth) : 0.3;
   c.add_tank(0.0, length, 2 * depth);
   if (scene != "flat") {
     BodySpec b;

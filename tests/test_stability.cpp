@@ -12,8 +12,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "mpe/case_file.hpp"
 #include "mpe/error.hpp"
@@ -60,6 +63,59 @@ Outcome run(const Case& c) {
     o.failure = e.what();
   }
   return o;
+}
+
+// Where the free surface is no longer single-valued in x: the x of every
+// column (l0 wide) in which the largest connected body of water (particles
+// within 1.5 l0 of one another: spray that has left it does not count) has
+// clear air, more than 3 l0 of it, between two of its particles.
+std::vector<double> overturned_columns(const Particles& p, double l0) {
+  std::vector<std::size_t> fluid;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.kind[i] == Kind::fluid) fluid.push_back(i);
+  const std::size_t n = fluid.size();
+  std::vector<std::size_t> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const double d = 1.5 * l0;
+  auto cell_of = [&](const Vec2& r) {
+    return std::pair<long, long>(static_cast<long>(std::floor(r.x() / d)), static_cast<long>(std::floor(r.y() / d)));
+  };
+  std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
+  for (std::size_t a = 0; a < n; ++a) cells[cell_of(p.position[fluid[a]])].push_back(a);
+  for (const auto& [c, members] : cells)
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy) {
+        const auto other = cells.find({c.first + dx, c.second + dy});
+        if (other == cells.end()) continue;
+        for (std::size_t a : members)
+          for (std::size_t b : other->second)
+            if (a < b && (p.position[fluid[a]] - p.position[fluid[b]]).squaredNorm() < d * d) parent[find(a)] = find(b);
+      }
+  std::map<std::size_t, std::size_t> size;
+  for (std::size_t a = 0; a < n; ++a) ++size[find(a)];
+  std::size_t main = 0, largest = 0;
+  for (const auto& [root, k] : size)
+    if (k > largest) main = root, largest = k;
+  std::map<long, std::vector<double>> columns;
+  for (std::size_t a = 0; a < n; ++a)
+    if (find(a) == main) {
+      const Vec2& r = p.position[fluid[a]];
+      columns[static_cast<long>(std::floor(r.x() / l0))].push_back(r.y());
+    }
+  std::vector<double> out;
+  for (auto& [k, ys] : columns) {
+    std::sort(ys.begin(), ys.end());
+    for (std::size_t j = 1; j < ys.size(); ++j)
+      if (ys[j] - ys[j - 1] > 3 * l0) {
+        out.push_back((k + 0.5) * l0);
+        break;
+      }
+  }
+  return out;
 }
 
 }  // namespace
@@ -206,4 +262,63 @@ TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept w
               100 * worst_change, crest / c.depth);
   CHECK(crest > 0.15 * c.depth);  // large amplitude: the waves are not small
   CHECK(worst_change < 0.005);
+}
+
+namespace {
+
+// Lee's semi-ellipse (4.9 cm long) three times as tall, h/2, impulsively
+// started at a supercritical Froude number in water 0.04 m deep, l0 = h/10.
+// (Lee's own bump, 0.16 h tall, makes at Fr 1.2 and 1.5 a hump over the
+// body that neither runs ahead nor breaks within 1.5 s.) The precursor
+// wave ahead of the body steepens as the body feeds it and overturns; the
+// run goes on through the breaking. Returns the first time the free
+// surface overturns more than 2 l0 ahead of the body's front.
+std::optional<double> supercritical_run(double froude, double length, double t_end) {
+  omp_set_num_threads(1);
+  char speed[64];
+  std::snprintf(speed, sizeof speed, "body.0.motion.speed=%.17g", froude * std::sqrt(9.81 * 0.04));
+  const Case c = load_case(MPE_SOURCE_DIR "/cases/lee_fr101_coarse.toml",
+                           {"scene.tank.length=" + std::to_string(length), "body.0.x_center=0.3", "gauge=[]",
+                            "body.0.shape.height=0.02", speed, "time.end=" + std::to_string(t_end)});
+  const double x_wall = length;
+  Solver s(c);
+  Monitor m(s, c.monitor);
+  std::optional<double> broke;
+  double crest = 0;  // highest water ahead of the body (m above h)
+  while (s.time() < c.t_end - 1e-9) {
+    s.step();
+    m.check(s);
+    INFO("Fr " << froude << ", t = " << s.time() << ": " << m.failure(s).value_or(""));
+    REQUIRE_FALSE(m.failure(s));  // nothing non-finite, nothing outside the domain, no collapse
+    if (s.steps() % 20 != 0) continue;
+    const Particles& p = s.particles();
+    double front = -1e9;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.body[i] == 0) front = std::max(front, p.position[i].x());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.kind[i] == Kind::fluid && p.position[i].x() > front) crest = std::max(crest, p.position[i].y() - c.depth);
+    if (!broke)
+      for (double x : overturned_columns(p, c.l0))
+        if (x > front + 2 * c.l0 && x < x_wall - 3 * c.l0) broke = s.time();
+  }
+  std::printf("supercritical Fr %.1f, bump h/2: ran to %.2f s; crest ahead of the body %.2f h; ", froude, s.time(),
+              crest / c.depth);
+  if (broke)
+    std::printf("the precursor overturns at %.3f s\n", *broke);
+  else
+    std::printf("no overturning ahead of the body\n");
+  CHECK(crest > 0.5 * c.depth);
+  return broke;
+}
+
+}  // namespace
+
+TEST_CASE("supercritical Fr 1.2 over a tall semi-ellipse: the precursor steepens and breaks, the run goes on",
+          "[stability]") {
+  CHECK(supercritical_run(1.2, 2.0, 1.0));  // 0.82 s measured
+}
+
+TEST_CASE("supercritical Fr 1.5 over a tall semi-ellipse: the precursor steepens and breaks, the run goes on",
+          "[stability]") {
+  CHECK(supercritical_run(1.5, 2.5, 2.0));
 }
