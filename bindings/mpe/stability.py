@@ -129,6 +129,9 @@ def run_cell(point, out, threads):
             row.update(outcome="survived")
         except _core.RunError as e:
             row.update(outcome="failed", cause=str(e).split("): ", 1)[-1])
+            if not (d / "run" / "run.json").exists():  # it failed in the relaxation, before t = 0
+                row.update(status="ok", t_reached=0.0, t_end=case.t_end, steps=0, cause=f"in the relaxation: {e}")
+                return row
         record = json.loads((d / "run" / "run.json").read_text())
         row.update(status="ok", t_reached=record["t_end"], t_end=case.t_end, particles=record["particles"]["total"],
                    steps=record["steps"], wall_seconds=record["wall_seconds"], **_worst(d / "run" / "diagnostics.csv"))
@@ -142,7 +145,9 @@ def run_cell(point, out, threads):
 def _cell(r):
     if r["status"] != "ok":
         return f"error: {r['error']}"
-    worst = f"n/n0−1 {float(r['max_compression']):.2f}, pair {float(r['min_pair_distance']):.2f} l0"
+    relaxation = r.get("max_compression", "") == ""  # failed before t = 0: no diagnostics
+    worst = "" if relaxation else \
+        f"n/n0−1 {float(r['max_compression']):.2f}, pair {float(r['min_pair_distance']):.2f} l0"
     if r["outcome"] == "survived":
         return f"✓ ({worst})"
     cause = r["cause"]
@@ -151,6 +156,8 @@ def _cell(r):
         if key in cause:
             cause = short
             break
+    if relaxation:
+        return f"**✗ in the relaxation** ({cause})"
     return f"**✗ {float(r['t_reached']):.3f} s** {cause} ({worst})"
 
 

@@ -31,3 +31,14 @@ def test_the_coarse_stability_map_finds_the_default_stable_and_no_stabiliser_not
     text = (docs / "stability.md").read_text()
     assert "| dam_break | 0.005 m | ✓" in text and "**✗ 0.238 s** pair collapse" in text
     assert (docs / "stability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_cell_that_fails_in_the_relaxation_is_shown_as_such():
+    from mpe import stability
+    row = {k: "" for k in stability.COLUMNS}
+    row.update(status="ok", outcome="failed", t_reached=0.0, t_end=2.0, cause="in the relaxation: the run became "
+               "unstable at t = 0.5 s (step 900): fluid particle 3 at (1, 0) m moved more than l0 in a step")
+    assert stability._cell(row) == "**✗ in the relaxation** (jump > l0)"
+    row.update(t_reached=0.8, cause="fluid particle 3 at (1, 0) m is compressed to n / n0 - 1 = 0.31",
+               max_compression=0.31, min_pair_distance=0.2)
+    assert stability._cell(row) == "**✗ 0.800 s** compressed (n/n0−1 0.31, pair 0.20 l0)"
