@@ -15,7 +15,13 @@ target_compile_definitions(mpe_tests PRIVATE
 # std::filesystem::temp_directory_path() reads): two builds' suites run at
 # once (build and build-asan) do not remove each other's runs.
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-catch_discover_tests(mpe_tests PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1
+# Under the sanitizers the physics tests run 3-5 times slower.
+if(MPE_SANITIZE)
+  set(MPE_TEST_TIMEOUT 4500)
+else()
+  set(MPE_TEST_TIMEOUT 900)
+endif()
+catch_discover_tests(mpe_tests PROPERTIES TIMEOUT ${MPE_TEST_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      ENVIRONMENT_MODIFICATION TMPDIR=set:${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # A project outside this tree finds the installed package and links mpe::mpe.
