@@ -283,6 +283,7 @@ std::optional<double> supercritical_run(double froude, double length, double t_e
   const double x_wall = length;
   Solver s(c);
   Monitor m(s, c.monitor);
+  REQUIRE(overturned_columns(s.particles(), c.l0).empty());  // water at rest is single-valued
   std::optional<double> broke;
   double crest = 0;  // highest water ahead of the body (m above h)
   while (s.time() < c.t_end - 1e-9) {
@@ -315,10 +316,14 @@ std::optional<double> supercritical_run(double froude, double length, double t_e
 
 TEST_CASE("supercritical Fr 1.2 over a tall semi-ellipse: the precursor steepens and breaks, the run goes on",
           "[stability]") {
-  CHECK(supercritical_run(1.2, 2.0, 1.0));  // 0.82 s measured
+  const auto broke = supercritical_run(1.2, 2.0, 1.0);
+  REQUIRE(broke);
+  CHECK(*broke > 0.3);  // 0.82 s measured: the wave first grows, then breaks
 }
 
 TEST_CASE("supercritical Fr 1.5 over a tall semi-ellipse: the precursor steepens and breaks, the run goes on",
           "[stability]") {
-  CHECK(supercritical_run(1.5, 2.5, 2.0));
+  const auto broke = supercritical_run(1.5, 2.5, 2.0);
+  REQUIRE(broke);
+  CHECK(*broke > 0.3);  // 1.36 s measured
 }
