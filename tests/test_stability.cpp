@@ -118,6 +118,20 @@ std::vector<double> overturned_columns(const Particles& p, double l0) {
   return out;
 }
 
+// Steps s to c.t_end with the monitor after every step, failing the test
+// at the first limit passed (nothing non-finite, nothing outside the
+// domain, no collapse); every `every` steps calls sample().
+template <class Sample>
+void run_watched(Solver& s, Monitor& m, const Case& c, long every, Sample sample) {
+  while (s.time() < c.t_end - 1e-9) {
+    s.step();
+    m.check(s);
+    INFO("t = " << s.time() << ": " << m.failure(s).value_or(""));
+    REQUIRE_FALSE(m.failure(s));
+    if (s.steps() % every == 0) sample();
+  }
+}
+
 }  // namespace
 
 TEST_CASE("a dam break: the default holds through the impact, each part switched off fails",
@@ -223,13 +237,8 @@ TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kep
   Monitor m(s, c.monitor);
   const double volume0 = m.check(s, true).volume;
   double worst_change = 0;
-  while (s.time() < c.t_end - 1e-9) {
-    s.step();
-    m.check(s);
-    INFO("t = " << s.time() << ": " << m.failure(s).value_or(""));
-    REQUIRE_FALSE(m.failure(s));
-    if (s.steps() % 200 == 0) worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
-  }
+  run_watched(s, m, c, 200,
+              [&] { worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1)); });
   worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
   std::printf("dam break to 1 s: volume within %.3f %% (sampled every 200 steps)\n", 100 * worst_change);
   CHECK(worst_change < 0.005);  // 0.385 % measured
@@ -237,7 +246,7 @@ TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kep
 
 TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept within 0.5 %", "[stability]") {
   // cases/oscillating_large.toml: a bump 0.3 h tall swept over its own
-  // length at Fr 0.63; the waves it makes reach 0.3 h.
+  // length at Fr 0.63; its water rises 0.63 h above the still level.
   omp_set_num_threads(1);
   const Case c = load_case(MPE_SOURCE_DIR "/cases/oscillating_large.toml");
   REQUIRE(c.t_end == 2.0);
@@ -245,18 +254,12 @@ TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept w
   Monitor m(s, c.monitor);
   const double volume0 = m.check(s, true).volume;
   double worst_change = 0, crest = 0;
-  while (s.time() < c.t_end - 1e-9) {
-    s.step();
-    m.check(s);
-    INFO("t = " << s.time() << ": " << m.failure(s).value_or(""));
-    REQUIRE_FALSE(m.failure(s));
-    if (s.steps() % 100 == 0) {
-      worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
-      const Particles& p = s.particles();
-      for (std::size_t i = 0; i < p.size(); ++i)
-        if (p.kind[i] == Kind::fluid) crest = std::max(crest, p.position[i].y() - c.depth);
-    }
-  }
+  run_watched(s, m, c, 100, [&] {
+    worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
+    const Particles& p = s.particles();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.kind[i] == Kind::fluid) crest = std::max(crest, p.position[i].y() - c.depth);
+  });
   worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
   std::printf("oscillating MSD, stroke 0.2 m at Fr 0.63, 2 s: volume within %.3f %%, highest particle %.2f h above h\n",
               100 * worst_change, crest / c.depth);
@@ -286,12 +289,8 @@ std::optional<double> supercritical_run(double froude, double length, double t_e
   REQUIRE(overturned_columns(s.particles(), c.l0).empty());  // water at rest is single-valued
   std::optional<double> broke;
   double crest = 0;  // highest water ahead of the body (m above h)
-  while (s.time() < c.t_end - 1e-9) {
-    s.step();
-    m.check(s);
-    INFO("Fr " << froude << ", t = " << s.time() << ": " << m.failure(s).value_or(""));
-    REQUIRE_FALSE(m.failure(s));  // nothing non-finite, nothing outside the domain, no collapse
-    if (s.steps() % 20 != 0) continue;
+  INFO("Fr " << froude);
+  run_watched(s, m, c, 20, [&] {
     const Particles& p = s.particles();
     double front = -1e9;
     for (std::size_t i = 0; i < p.size(); ++i)
@@ -301,7 +300,7 @@ std::optional<double> supercritical_run(double froude, double length, double t_e
     if (!broke)
       for (double x : overturned_columns(p, c.l0))
         if (x > front + 2 * c.l0 && x < x_wall - 3 * c.l0) broke = s.time();
-  }
+  });
   std::printf("supercritical Fr %.1f, bump h/2: ran to %.2f s; crest ahead of the body %.2f h; ", froude, s.time(),
               crest / c.depth);
   if (broke)
