@@ -82,7 +82,7 @@ def _studies(args) -> int:
     # Study 6's per-variant records are the data behind its table: kept with the docs.
     records = Path(args.docs) / "validation" / f"stabilisers_{level}" if args.docs else None
     done = studies.run_studies(source, out, only=args.only, level=level, threads=args.threads,
-                               reuse=args.reuse, records=records)
+                               reuse=args.reuse, records=records, workers=args.workers)
     for name, (_, table) in done.items():
         print(f"## {studies.STUDIES[name][0]}\n\n{table}")
     if args.docs:
@@ -159,6 +159,8 @@ def main(argv=None) -> int:
     s.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
     s.add_argument("--out", help="directory for the runs (default out/studies_<level>)")
     s.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
+    s.add_argument("--workers", type=int, default=1,
+                   help="study 6: run its variants in this many Dask processes at once (default 1)")
     s.add_argument("--lee", nargs="+", choices=["101", "082", "089"],
                    help="Froude numbers of the Lee study (default: all three)")
     s.add_argument("--reuse", action="store_true",

@@ -12,6 +12,7 @@ from __future__ import annotations
 import datetime
 import json
 import math
+import os
 import shutil
 import subprocess
 import time
@@ -416,46 +417,93 @@ def soliton_crest(case, times, *, threads=None):
     return out
 
 
-def study_stabilisers(source, out, level, threads=None, progress=None, reuse=False, records=None):
+# Study 6's records are rerun when their version is not this one: raise it when
+# a change moves the figures (2: rigid bodies' layers reach down to l0/2).
+STABILISER_RECORD_VERSION = 2
+
+
+def _stabiliser_settings(level):
+    full = level == "full"
+    return {
+        "full": full,
+        "still_over": [] if full else ["time.end=0.5"],
+        "still_relax": [] if full else STILL_COARSE,
+        "n": 30 if full else 20,
+        "small_extra": [] if full else SMALL_COARSE,
+        "T": MICHELE_T if full else SMALL_COARSE_T,
+        # the flume cut short, its gauges moved into it (soliton_crest reads the surface itself)
+        "lee_over": (["scene.tank.length=2.0", "body.0.x_center=0.4", "time.end=1.4", "gauge.0.x=1.5",
+                      "gauge.1.x=1.8"] if full else
+                     ["scene.l0=0.004", "scene.tank.length=1.5", "body.0.x_center=0.4", "time.end=1.0",
+                      "gauge.0.x=1.1", "gauge.1.x=1.3"]),
+        "lee_times": [1.0, 1.4] if full else [0.6, 1.0],
+    }
+
+
+def stabiliser_record(source, out, level, i, label, over, path, threads=None, reuse=False, progress=None):
+    """Run study 6's variant i (its still water, rest over a body, study 1 and
+    the forming soliton) and write its record to `path`; returns the record.
+    A top-level function so that a Dask worker can run it."""
+    source, out, k = Path(source), Path(out), _stabiliser_settings(level)
+    n = k["n"]
+    r = {"still": still_water(_case(source, "still_water", k["still_over"] + k["still_relax"] + over),
+                              threads=threads),
+         "rest_body": still_water(_case(source, "rest_semi_ellipse", k["still_over"] + over), threads=threads)}
+    try:
+        m = _validate(_case(source, "gaussian_small", [f"scene.l0={0.2 / n!r}"] + k["small_extra"] + over),
+                      out / f"stabiliser_{i}_small", reuse, T=k["T"], threads=threads, progress=progress,
+                      label=f"{label} (h/{n})")
+        r["small"] = m["max_error_over_A"]
+    except _core.RunError as e:
+        r["small"] = None
+        r["small_failed"] = str(e)
+    r["soliton"] = soliton_crest(_case(source, "lee_fr101", k["lee_over"] + over), k["lee_times"],
+                                 threads=threads)
+    r.update(label=label, overrides=over, version=STABILISER_RECORD_VERSION, measured_at=_provenance(source))
+    Path(path).write_text(json.dumps(r, indent=1))
+    return r
+
+
+def study_stabilisers(source, out, level, threads=None, progress=None, reuse=False, records=None, workers=1):
     """Study 6. Each variant's figures are a record, records/stabiliser_<i>.json
     (records defaults to out), written as soon as the variant has run, with its
-    overrides and the commit it ran at: the study takes hours, and with
-    `reuse` a record whose overrides match is not run again, so the study can
-    be finished over several sittings (the docs keep the records)."""
+    overrides, the record version and the commit it ran at: the study takes
+    hours, and with `reuse` a record whose overrides and version match is not
+    run again, so the study can be finished over several sittings (the docs
+    keep the records). workers > 1 runs the missing variants as Dask tasks
+    on a LocalCluster of that many processes (threads: OpenMP threads each)."""
+    cores = os.cpu_count() or 1
+    if not 1 <= workers <= 4 * cores:
+        raise ValueError(f"--workers = {workers} is out of range [1, {4 * cores}]")
     records = Path(records or out)
     records.mkdir(parents=True, exist_ok=True)
-    full = level == "full"
-    variants = STABILISERS if full else [STABILISERS[0], STABILISERS[6]]  # the default, the former default
-    still_over = [] if full else ["time.end=0.5"]
-    still_relax = [] if full else STILL_COARSE
-    n = 30 if full else 20
-    small_extra = [] if full else SMALL_COARSE
-    T = MICHELE_T if full else SMALL_COARSE_T
-    # the flume cut short, its gauges moved into it (soliton_crest reads the surface itself)
-    lee_over = (["scene.tank.length=2.0", "body.0.x_center=0.4", "time.end=1.4", "gauge.0.x=1.5", "gauge.1.x=1.8"]
-                if full else ["scene.l0=0.004", "scene.tank.length=1.5", "body.0.x_center=0.4", "time.end=1.0",
-                              "gauge.0.x=1.1", "gauge.1.x=1.3"])
-    lee_times = [1.0, 1.4] if full else [0.6, 1.0]
-    results, rows = {}, []
+    k = _stabiliser_settings(level)
+    n, lee_times = k["n"], k["lee_times"]
+    variants = STABILISERS if k["full"] else [STABILISERS[0], STABILISERS[6]]  # the default, the former default
+    saved = {}
     for i, (label, over) in enumerate(variants):
         path = records / f"stabiliser_{i}.json"
-        saved = json.loads(path.read_text()) if reuse and path.exists() else {}
-        if saved.get("overrides") == over:
-            r = saved
-        else:
-            r = {"still": still_water(_case(source, "still_water", still_over + still_relax + over), threads=threads),
-                 "rest_body": still_water(_case(source, "rest_semi_ellipse", still_over + over), threads=threads)}
-            try:
-                m = _validate(_case(source, "gaussian_small", [f"scene.l0={0.2 / n!r}"] + small_extra + over),
-                              out / f"stabiliser_{i}_small", reuse, T=T, threads=threads, progress=progress,
-                              label=f"{label} (h/{n})")
-                r["small"] = m["max_error_over_A"]
-            except _core.RunError as e:
-                r["small"] = None
-                r["small_failed"] = str(e)
-            r["soliton"] = soliton_crest(_case(source, "lee_fr101", lee_over + over), lee_times, threads=threads)
-            r.update(label=label, overrides=over, measured_at=_provenance(source))
-            path.write_text(json.dumps(r, indent=1))
+        rec = json.loads(path.read_text()) if reuse and path.exists() else {}
+        if rec.get("overrides") == over and rec.get("version") == STABILISER_RECORD_VERSION:
+            saved[i] = rec
+    missing = [(i, label, over) for i, (label, over) in enumerate(variants) if i not in saved]
+    if workers > 1 and len(missing) > 1:
+        from dask.distributed import Client, LocalCluster
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            futures = {i: client.submit(stabiliser_record, str(source), str(out), level, i, label, over,
+                                        str(records / f"stabiliser_{i}.json"), threads or 1, reuse,
+                                        key=f"stabiliser-{i}", pure=False)
+                       for i, label, over in missing}
+            for i, fut in futures.items():
+                saved[i] = fut.result()
+    else:
+        for i, label, over in missing:
+            saved[i] = stabiliser_record(source, out, level, i, label, over, records / f"stabiliser_{i}.json",
+                                         threads, reuse, progress)
+    results, rows = {}, []
+    for i, (label, over) in enumerate(variants):
+        r = saved[i]
         results[label] = r
         st, sol, rb = r["still"], r["soliton"], r["rest_body"]
         rows.append([label,
@@ -618,17 +666,18 @@ STUDIES = {
 
 
 def run_studies(source, out, *, only=None, level="full", threads=None, progress=None, reuse=False,
-                records=None):
+                records=None, workers=1):
     """Run the studies into `out` (a directory per run); returns
     {name: (results, markdown table)} and writes out/<study>.json and .md.
-    `records`: where study 6 keeps its per-variant records (default out)."""
+    `records`: where study 6 keeps its per-variant records (default out);
+    `workers`: Dask processes running study 6's variants side by side."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     done = {}
     for name, (title, fn) in STUDIES.items():
         if only and name not in only:
             continue
-        kw = {"records": records} if name == "stabilisers" else {}
+        kw = {"records": records, "workers": workers} if name == "stabilisers" else {}
         results, table = fn(Path(source), out, level, threads=threads, progress=progress, reuse=reuse, **kw)
         done[name] = (results, table)
         (out / f"{name}.md").write_text(f"## {title}\n\n{table}")

@@ -192,8 +192,8 @@ def test_stabilisers_side_by_side(out):
     # Study 6 at the coarse level: the default and the former default
     # (artificial viscosity 0.1 alone, minimum-pressure weight 1) on still
     # water and at rest over a body (0.5 s), study 1 (h/20) and the coarse
-    # Lee soliton (l0 = 0.004 m, 1 s).
-    results, table = studies.study_stabilisers(SOURCE, out, "coarse", progress=False)
+    # Lee soliton (l0 = 0.004 m, 1 s); the two variants as two Dask workers.
+    results, table = studies.study_stabilisers(SOURCE, out, "coarse", threads=1, reuse=True, workers=2)
     default, former = results.values()
     for r in (default, former):
         # Still water within the accuracy targets (measured over 2 s in the
@@ -213,6 +213,13 @@ def test_stabilisers_side_by_side(out):
     rest = default["rest_body"]
     assert rest["vrms"] < 0.002 and rest["vmax"] < 0.01 and rest["eta"] < 0.05, rest
     assert table.count("\n|") >= 3 and (out / "stabilisers.png").stat().st_size > 10_000
+    # The records carry the run over sittings: read back, not rerun.
+    records = sorted(out.glob("stabiliser_*.json"))
+    stamps = [p.stat().st_mtime_ns for p in records]
+    assert len(records) == 2 and all(json.loads(p.read_text())["version"] == studies.STABILISER_RECORD_VERSION
+                                     for p in records)
+    again, table_again = studies.study_stabilisers(SOURCE, out, "coarse", reuse=True, workers=2)
+    assert table_again == table and [p.stat().st_mtime_ns for p in records] == stamps
 
 
 def test_shipped_coarse_cases_run_to_their_end():
