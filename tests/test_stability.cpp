@@ -225,11 +225,33 @@ TEST_CASE("a block with vertical edges at Fr = 0.7: stable, the flow separates b
   CHECK(std::abs(ahead) * H / U < 0.1 * wake * H / U);
 }
 
+TEST_CASE("a particle thrown alone at a wall is held there: the dam break to its end with the default walls",
+          "[stability]") {
+  // At the impact one particle is thrown up the far wall at 4.8 m/s and
+  // flies alone across the tank. It carries no pressure, so the extrapolated
+  // wall it meets carries none either: without the default's wall repulsion
+  // (a solid particle closer than l0/2 pushes a fluid one out) it passes
+  // through the left wall at 0.90 s (measured), with it the run holds to 1 s.
+  omp_set_num_threads(1);
+  Case c = dam_break();
+  c.t_end = 1.0;
+  REQUIRE(c.stabilisers.back().type == "pair_repulsion");
+  const Outcome def = run(c);
+  c.stabilisers.pop_back();
+  const Outcome bare = run(c);
+  for (const auto& [name, o] : {std::pair{"default", def}, std::pair{"without the wall repulsion", bare}})
+    std::printf("dam break to 1 s, extrapolated walls, %s: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0%s\n",
+                name, o.time, o.max_compression, o.min_pair_distance, o.failure ? (", " + *o.failure).c_str() : "");
+  INFO("default: " << def.failure.value_or("survived"));
+  CHECK_FALSE(def.failure);
+  REQUIRE(bare.failure);
+  CHECK_THAT(*bare.failure, Catch::Contains("left the domain"));
+  CHECK(bare.time > 0.5);  // well after the impact: the lone particle's flight
+}
+
 TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kept within 0.5 %", "[stability]") {
-  // Impact, a jet up the far wall, overturning and reconnection, 1 s. With
-  // its walls' own EOS pressure (boundary "wall_particles"): with the
-  // extrapolated pressure a particle thrown alone up the wall at the
-  // impact passes through the left wall at 0.9 s.
+  // Impact, a jet up the far wall, overturning and reconnection, 1 s, with
+  // its walls' own EOS pressure (boundary "wall_particles").
   omp_set_num_threads(1);
   const Case c = load_case(MPE_SOURCE_DIR "/cases/dam_break.toml");
   REQUIRE(c.t_end == 1.0);

@@ -450,7 +450,8 @@ void Solver::corrector() {
   for (long i = 0; i < n; ++i)
     if (particles_.kind[i] != Kind::fluid) r[i] = r_next_[i];
 
-  const Configuration conf{r, particles_.kind, particles_.number_density, neighbours_, kernel, lattice_};
+  Configuration conf{r, particles_.kind, particles_.number_density, neighbours_, kernel, lattice_};
+  if (!symplectic_) conf.closest_neighbour2 = closest2_;  // r* is r^{k+1} to dt^2 grad p / rho
   for (const auto& s : stabilisers_) {
     if (!s->shifts() && !s->corrects_velocity()) continue;
     std::fill(shift_.begin(), shift_.end(), Vec2::Zero());

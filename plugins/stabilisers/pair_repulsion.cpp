@@ -5,6 +5,9 @@
 // f_j = 1/2 for a fluid partner (equal masses: momentum is conserved) and 1
 // for a wall, dummy or bed particle (immovable). Pairs farther apart than
 // the threshold, which on the rest lattice is every pair, are left alone.
+// partners = "solid" leaves fluid pairs out: only a wall, dummy or bed
+// particle pushes (a boundary that holds a lone particle, which carries no
+// pressure and so meets none in an extrapolated wall).
 #include <cmath>
 
 #include "mpe/registry.hpp"
@@ -15,7 +18,7 @@ namespace {
 
 class PairRepulsion final : public Stabiliser {
  public:
-  explicit PairRepulsion(double threshold) : threshold_(threshold) {}
+  PairRepulsion(double threshold, bool fluid_pairs) : threshold_(threshold), fluid_pairs_(fluid_pairs) {}
 
   bool corrects_velocity() const override { return true; }
   void correct_velocity(const Configuration& conf, std::span<const Vec2>, double dt,
@@ -23,16 +26,24 @@ class PairRepulsion final : public Stabiliser {
     const long n = static_cast<long>(conf.position.size());
     const double d = threshold_ * conf.lattice.l0;
     const auto& r = conf.position;
+    // A particle whose closest neighbour at r* was more than a quarter l0
+    // beyond the threshold has no pair to push (r^{k+1} is r* to dt^2 grad p
+    // / rho; shifting moves it by less): most of them, the pass stays cheap.
+    const std::span<const double> closest2 = conf.closest_neighbour2;
+    const double skip2 = (d + 0.25 * conf.lattice.l0) * (d + 0.25 * conf.lattice.l0);
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (conf.kind[i] != Kind::fluid) continue;
+      if (!closest2.empty() && closest2[static_cast<std::size_t>(i)] > skip2) continue;
       Vec2 sum = Vec2::Zero();
       for (int j : conf.neighbours.of(i)) {
+        const bool fluid = conf.kind[j] == Kind::fluid;
+        if (fluid && !fluid_pairs_) continue;
         const Vec2 rij = r[i] - r[j];
         const double r2 = rij.squaredNorm();
         if (r2 >= d * d || r2 == 0) continue;
         const double dist = std::sqrt(r2);
-        const double share = conf.kind[j] == Kind::fluid ? 0.5 : 1.0;
+        const double share = fluid ? 0.5 : 1.0;
         sum += share * (d - dist) / dist * rij;
       }
       dv[i] = sum / dt;
@@ -41,13 +52,16 @@ class PairRepulsion final : public Stabiliser {
 
  private:
   double threshold_;
+  bool fluid_pairs_;
 };
 
 }  // namespace
 }  // namespace mpe
 
 MPE_PLUGIN(Stabiliser, pair_repulsion, "pairs closer than a fraction of l0 pushed apart (dynamic stabilisation)",
-           {{"threshold", "0.8", "distance in l0 below which a pair is pushed apart (0.1..1)"}},
+           {{"threshold", "0.8", "distance in l0 below which a pair is pushed apart (0.1..1)"},
+            {"partners", "\"all\"", "\"all\" (fluid and solid partners) or \"solid\" (walls, dummies and beds only)"}},
            [](const mpe::Params& p, const mpe::PluginContext&) {
-             return std::make_unique<mpe::PairRepulsion>(p.number("threshold", 0.8, 0.1, 1.0));
+             return std::make_unique<mpe::PairRepulsion>(p.number("threshold", 0.8, 0.1, 1.0),
+                                                         p.text("partners", "all", {"all", "solid"}) == "all");
            })
