@@ -138,32 +138,54 @@ TEST_CASE("a dam break: the default holds through the impact, each part switched
           "[stability]") {
   omp_set_num_threads(1);
   const Case base = dam_break();
-  const Outcome def = run(base);
-  std::printf("dam break, default: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0, vmax %.2f m/s%s\n",
-              def.time, def.max_compression, def.min_pair_distance, def.max_speed,
-              def.failure ? (", " + *def.failure).c_str() : "");
-  INFO("default: " << def.failure.value_or("survived"));
-  REQUIRE_FALSE(def.failure);
-  // Measured, the worst of every step: 0.151 at the impact, closest pair
-  // 0.082 l0 (the monitor stops a run at 0.3 and 0.02 l0).
-  CHECK(def.max_compression < 0.2);
-  CHECK(def.min_pair_distance > 0.05);
-
+  REQUIRE(base.stabilisers.back().type == "pair_repulsion");
+  auto report = [](const std::string& name, const Outcome& o) {
+    std::printf("dam break, %s: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0, vmax %.2f m/s%s\n",
+                name.c_str(), o.time, o.max_compression, o.min_pair_distance, o.max_speed,
+                o.failure ? (", " + *o.failure).c_str() : "");
+  };
+  // The parts switched off one at a time, each with and without the
+  // default's wall repulsion (the last stabiliser: it acts only on a fluid
+  // particle closer than l0/2 to a solid one).
   Case no_stabiliser = base, plain_gradient = base, no_correction = base;
   no_stabiliser.stabilisers.clear();
   plain_gradient.min_pressure_weight = 0;
   no_correction.correction_matrix = false;
-  for (const auto& [name, c] : {std::pair{"no stabiliser", no_stabiliser},
-                                std::pair{"plain p_j - p_i", plain_gradient},
+  std::map<std::string, Outcome> with, without;
+  for (const auto& [name, c] : {std::pair{"default", base}, std::pair{"plain p_j - p_i", plain_gradient},
                                 std::pair{"no correction matrix", no_correction}}) {
-    const Outcome o = run(c);
-    std::printf("dam break, %s: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0, vmax %.2f m/s%s\n", name,
-                o.time, o.max_compression, o.min_pair_distance, o.max_speed,
-                o.failure ? (", " + *o.failure).c_str() : "");
+    with[name] = run(c);
+    Case bare = c;
+    bare.stabilisers.pop_back();
+    without[name] = run(bare);
+    report(name, with[name]);
+    report(std::string(name) + ", no wall repulsion", without[name]);
+  }
+  const Outcome none = run(no_stabiliser);
+  report("no stabiliser", none);
+
+  const Outcome& def = with["default"];
+  INFO("default: " << def.failure.value_or("survived"));
+  REQUIRE_FALSE(def.failure);
+  // Measured, the worst of every step: 0.151 at the impact, closest pair
+  // 0.178 l0 (0.082 without the wall repulsion: a particle against the
+  // wall); the monitor stops a run at 0.3 and 0.02 l0.
+  CHECK(def.max_compression < 0.2);
+  CHECK(def.min_pair_distance > 0.1);
+  // The wall repulsion is not what holds the impact: without it the
+  // default holds too, with the same worst compression.
+  CHECK_FALSE(without["default"].failure);
+  CHECK(without["default"].max_compression == Approx(def.max_compression).epsilon(0.05));
+  // Measured: no stabiliser fails at 0.23 s, the plain gradient and no
+  // correction matrix without the wall repulsion at 0.19 and 0.23 s, each
+  // compressed past the monitor's 0.3 (the plain gradient at the left wall
+  // as the column slides down it, the others where the front strikes the
+  // far wall). With the wall repulsion those two reach 0.3 s: what failed
+  // there was a particle driven into a wall (printed, not required).
+  for (const auto& [name, o] : {std::pair{"no stabiliser", none},
+                                std::pair{"plain p_j - p_i, no wall repulsion", without["plain p_j - p_i"]},
+                                std::pair{"no correction matrix, no wall repulsion", without["no correction matrix"]}}) {
     INFO(name << ": " << o.failure.value_or("survived"));
-    // Measured: each fails at 0.19-0.23 s, compressed past the monitor's
-    // 0.3 (the plain gradient at the left wall as the column slides down
-    // it, the others where the front strikes the far wall).
     CHECK(o.failure);
     CHECK(o.time < def.time);
     CHECK(o.max_compression > def.max_compression);
