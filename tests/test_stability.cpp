@@ -290,7 +290,7 @@ TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kep
 
 TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept within 0.5 %", "[stability]") {
   // cases/oscillating_large.toml: a bump 0.3 h tall swept over its own
-  // length at Fr 0.63; its water rises 0.63 h above the still level.
+  // length at Fr 0.63; its water rises 0.68 h above the still level.
   omp_set_num_threads(1);
   const Case c = load_case(MPE_SOURCE_DIR "/cases/oscillating_large.toml");
   REQUIRE(c.t_end == 2.0);
@@ -361,12 +361,12 @@ TEST_CASE("supercritical Fr 1.2 over a tall semi-ellipse: the precursor steepens
           "[stability]") {
   const auto broke = supercritical_run(1.2, 2.0, 1.0);
   REQUIRE(broke);
-  CHECK(*broke > 0.3);  // 0.82 s measured: the wave first grows, then breaks
+  CHECK(*broke > 0.3);  // 0.81 s measured: the wave first grows, then breaks
 }
 
 TEST_CASE("supercritical Fr 1.5 over a tall semi-ellipse: the precursor steepens and breaks, the run goes on",
           "[stability]") {
   const auto broke = supercritical_run(1.5, 2.5, 2.0);
   REQUIRE(broke);
-  CHECK(*broke > 0.3);  // 1.36 s measured
+  CHECK(*broke > 0.3);  // 1.37 s measured
 }
