@@ -109,11 +109,18 @@ py::array view(const std::vector<Vec2>& v, py::handle owner) {
 
 // The solver with the case's gauges, referenced and sampled as the runner
 // does it, so a scripted run records the series gauges.csv would hold, and
-// the stability monitor checking every step as a run's does.
+// the stability monitor checking every step as a run's does. Its long calls
+// (the relaxation, the steps, a whole run) let go of the GIL, so that other
+// Python threads run meanwhile (a Dask worker's heartbeat, a notebook);
+// they take it back to check for Ctrl-C, to report progress and to call a
+// motion law written in Python (its trampoline takes it itself).
 struct Simulation {
   // Ctrl-C while the scene relaxes raises KeyboardInterrupt from the constructor.
   explicit Simulation(const Case& c)
-      : solver(c, [](double, double) { return check_signals(), true; }),
+      : solver(c, [](double, double) {
+          py::gil_scoped_acquire gil;
+          return check_signals(), true;
+        }),
         monitor(solver, c.monitor),
         gauges(make_gauges(c, solver.gauge_offset())),
         cadence{c.gauge_interval} {
@@ -280,17 +287,26 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Simulation>(m, "Simulation", "The MPE solver on a case's scene (built on construction), "
                                           "with the case's gauges sampled as a run samples them.")
-      .def(py::init<const Case&>(), "case"_a)
+      .def(py::init([](const Case& c) {
+             py::gil_scoped_release nogil;
+             return std::make_unique<Simulation>(c);
+           }), "case"_a)
       .def("step", [](Simulation& s, long n) {
              for (long k = 0; k < n; ++k) {
-               s.step();
+               {
+                 py::gil_scoped_release nogil;
+                 s.step();
+               }
                Simulation::check_signals();
              }
            }, "n"_a = 1, "Advance n time steps; RunError when a step breaks a monitor limit (case.monitor_*).")
       .def("advance", [](Simulation& s, double duration) {
              const double end = s.solver.time() + duration;
              while (s.solver.time() < end - 1e-12) {
-               s.step();
+               {
+                 py::gil_scoped_release nogil;
+                 s.step();
+               }
                Simulation::check_signals();
              }
            }, "duration"_a, "Advance by at least `duration` seconds (whole steps).")
@@ -440,6 +456,7 @@ PYBIND11_MODULE(_core, m) {
           o.resume = resume;
           // Called about once a second: the place to notice Ctrl-C and stop cleanly.
           o.progress = [&](const Progress& p) {
+            py::gil_scoped_acquire gil;
             if (PyErr_CheckSignals() != 0) {
               interrupted.emplace();  // takes the pending KeyboardInterrupt off the stack
               stop = true;
@@ -452,6 +469,7 @@ PYBIND11_MODULE(_core, m) {
           };
           RunSummary r;
           try {
+            py::gil_scoped_release nogil;  // the progress callback takes it back
             r = run_case(c, o);
           } catch (const Stopped&) {
             if (interrupted) throw *interrupted;  // KeyboardInterrupt while relaxing: nothing written

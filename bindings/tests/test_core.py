@@ -322,3 +322,36 @@ def test_a_run_resumed_from_its_checkpoint_is_the_whole_run(tmp_path):
         other = case(0.03)
         other.nu = 2e-6
         mpe.run(other, tmp_path / "parts", threads=1, progress=False, resume=True)
+
+
+def test_long_calls_let_other_python_threads_run():
+    # Relaxing, stepping and running hand back the GIL, so that a thread
+    # beside them runs (a Dask worker's heartbeat: holding the GIL for
+    # minutes got study 6's workers restarted, their work lost).
+    import threading
+    import time
+
+    ticks, stop = [], threading.Event()
+
+    def beat():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.01)
+
+    c = small_tank()
+    c.settle_time, c.settle_cache = 0.3, False  # relaxed here, not read back
+    t = threading.Thread(target=beat)
+    t.start()
+    try:
+        start = time.perf_counter()
+        sim = mpe.Simulation(c)  # the relaxation: one call
+        built = time.perf_counter()
+        sim.advance(0.2)
+        done = time.perf_counter()
+    finally:
+        stop.set()
+        t.join()
+    for a, b in ((start, built), (built, done)):
+        inside = [x for x in ticks if a < x < b]
+        # a beat every 10 ms (and no gap of a second) while the call runs
+        assert len(inside) > 0.3 * (b - a) / 0.01 and np.max(np.diff([a] + inside + [b])) < 1.0, (b - a, len(inside))
