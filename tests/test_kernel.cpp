@@ -344,6 +344,39 @@ TEST_CASE("pair repulsion parts a close pair to the threshold and leaves the lat
     if (i != a && i != b) CHECK(dv[i].norm() == 0.0);
 }
 
+TEST_CASE("the wall repulsion pushes fluid from solids only, and skipping far particles changes nothing",
+          "[operators]") {
+  // partners = "solid" (the default's): a fluid particle 0.3 l0 from a wall
+  // particle is pushed out to 0.5 l0; a fluid pair as close is left alone.
+  Patch patch(6, 5);
+  const std::size_t wall = patch.at(1, 2, 5), a = patch.at(2, 2, 5), f = patch.at(4, 2, 5), g = patch.at(5, 2, 5);
+  patch.kind[wall] = Kind::wall;
+  patch.r[a] = Vec2(1.3, 2.0);  // 0.3 l0 from the wall particle
+  patch.r[g] = Vec2(4.3, 2.0);  // 0.3 l0 from fluid f
+  PluginContext c;
+  Registry<NeighbourSearch>::instance().create("kdtree", Params("neighbours"), c)->build(patch.r, 3.1, patch.nb);
+  Params p("stabiliser.2");
+  p.set("threshold", 0.5);
+  p.set("partners", std::string("solid"));
+  auto repulsion = Registry<Stabiliser>::instance().create("pair_repulsion", p, c);
+  const double dt = 0.01;
+  std::vector<Vec2> v(patch.r.size(), Vec2::Zero()), full(patch.r.size(), Vec2::Zero()), skipping = full;
+  repulsion->correct_velocity(patch.conf(), v, dt, full);
+  CHECK((patch.r[a] + dt * full[a] - patch.r[wall]).norm() == Approx(0.5).epsilon(1e-12));
+  for (std::size_t i = 0; i < full.size(); ++i)
+    if (i != a) CHECK(full[i].norm() == 0.0);
+  // The solver hands it each particle's closest neighbour (at r*, here r):
+  // particles whose closest is beyond 0.75 l0 are skipped, with the same result.
+  std::vector<double> closest2(patch.r.size(), 1e9);
+  for (std::size_t i = 0; i < patch.r.size(); ++i)
+    for (int j : patch.nb.of(static_cast<long>(i)))
+      closest2[i] = std::min(closest2[i], (patch.r[j] - patch.r[i]).squaredNorm());
+  Configuration conf = patch.conf();
+  conf.closest_neighbour2 = closest2;
+  repulsion->correct_velocity(conf, v, dt, skipping);
+  for (std::size_t i = 0; i < full.size(); ++i) CHECK(skipping[i] == full[i]);
+}
+
 TEST_CASE("the filtered viscosity's interior switch leaves one-sided supports alone", "[operators]") {
   // A quadratic velocity field on a patch whose edges have one-sided
   // supports: in the bulk the pair's mean gradient removes it exactly; at

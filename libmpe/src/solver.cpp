@@ -466,6 +466,7 @@ void Solver::corrector() {
       for (long i = 0; i < n; ++i)
         if (particles_.kind[i] == Kind::fluid) v[i] += shift_[i], r[i] += dt_ * shift_[i];
     }
+    conf.closest_neighbour2 = {};  // the particles have moved since r*
   }
 }
 

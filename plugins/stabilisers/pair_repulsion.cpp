@@ -28,7 +28,7 @@ class PairRepulsion final : public Stabiliser {
     const auto& r = conf.position;
     // A particle whose closest neighbour at r* was more than a quarter l0
     // beyond the threshold has no pair to push (r^{k+1} is r* to dt^2 grad p
-    // / rho; shifting moves it by less): most of them, the pass stays cheap.
+    // / rho): most of them, so the pass stays cheap.
     const std::span<const double> closest2 = conf.closest_neighbour2;
     const double skip2 = (d + 0.25 * conf.lattice.l0) * (d + 0.25 * conf.lattice.l0);
 #pragma omp parallel for schedule(static)

@@ -21,11 +21,12 @@ struct Configuration {
   // each fluid particle's velocity_gradient over its fluid neighbours
   // (operators.hpp), zero for the others; empty otherwise.
   std::span<const Mat2> velocity_gradient = {};
-  // After the corrector of the predictor-corrector scheme: each particle's
-  // squared distance (m^2) to its closest neighbour at r*, from the number
-  // density's pass. r^{k+1} differs from r* by dt^2 grad p / rho, so a
-  // stabiliser that acts on close pairs only can skip a particle whose
-  // closest neighbour was well beyond its range. Empty otherwise.
+  // After the corrector of the predictor-corrector scheme, for the first
+  // stabiliser that moves particles there: each particle's squared distance
+  // (m^2) to its closest neighbour at r*, from the number density's pass.
+  // r^{k+1} differs from r* by dt^2 grad p / rho, so a stabiliser that acts
+  // on close pairs only can skip a particle whose closest neighbour was well
+  // beyond its range. Empty otherwise.
   std::span<const double> closest_neighbour2 = {};
 };
 
