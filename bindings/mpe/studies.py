@@ -700,7 +700,8 @@ def copy_figures(run_dir: Path, docs: Path, prefix: str):
 
 def _provenance(source) -> str:
     """The commit a study was run at ("+ uncommitted changes" when tracked
-    files differ from it) and the date, for its section's stamp."""
+    files outside docs/ differ from it: the studies write their records and
+    tables there) and the date, for its section's stamp."""
     def git(*a):
         try:
             return subprocess.run(["git", "-C", str(source), *a], capture_output=True, text=True,
@@ -708,7 +709,7 @@ def _provenance(source) -> str:
         except (OSError, subprocess.SubprocessError):
             return ""
     commit = git("rev-parse", "--short", "HEAD") or "unknown commit"
-    if git("status", "--porcelain", "--untracked-files=no"):
+    if git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)docs"):
         commit += " + uncommitted changes"
     return f"{commit}, {datetime.date.today().isoformat()}"
 
