@@ -37,6 +37,16 @@ Case dam_break() {
   return c;
 }
 
+// The wall repulsion (not in the default: it acts in a seiche at the end
+// walls, docs/validation_findings.md): a solid particle closer than l0/2
+// pushes a fluid one out.
+Case with_wall_repulsion(Case c) {
+  c.stabilisers.push_back({"pair_repulsion", Params("stabiliser." + std::to_string(c.stabilisers.size()))
+                                                 .set("threshold", 0.5)
+                                                 .set("partners", std::string("solid"))});
+  return c;
+}
+
 struct Outcome {
   double time = 0;                // s reached
   std::optional<std::string> failure;
@@ -138,15 +148,13 @@ TEST_CASE("a dam break: the default holds through the impact, each part switched
           "[stability]") {
   omp_set_num_threads(1);
   const Case base = dam_break();
-  REQUIRE(base.stabilisers.back().type == "pair_repulsion");
   auto report = [](const std::string& name, const Outcome& o) {
     std::printf("dam break, %s: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0, vmax %.2f m/s%s\n",
                 name.c_str(), o.time, o.max_compression, o.min_pair_distance, o.max_speed,
                 o.failure ? (", " + *o.failure).c_str() : "");
   };
-  // The parts switched off one at a time, each with and without the
-  // default's wall repulsion (the last stabiliser: it acts only on a fluid
-  // particle closer than l0/2 to a solid one).
+  // The parts switched off one at a time, each without and with the wall
+  // repulsion added.
   Case no_stabiliser = base, plain_gradient = base, no_correction = base;
   no_stabiliser.stabilisers.clear();
   plain_gradient.min_pressure_weight = 0;
@@ -154,37 +162,33 @@ TEST_CASE("a dam break: the default holds through the impact, each part switched
   std::map<std::string, Outcome> with, without;
   for (const auto& [name, c] : {std::pair{"default", base}, std::pair{"plain p_j - p_i", plain_gradient},
                                 std::pair{"no correction matrix", no_correction}}) {
-    with[name] = run(c);
-    Case bare = c;
-    bare.stabilisers.pop_back();
-    without[name] = run(bare);
-    report(name, with[name]);
-    report(std::string(name) + ", no wall repulsion", without[name]);
+    without[name] = run(c);
+    with[name] = run(with_wall_repulsion(c));
+    report(name, without[name]);
+    report(std::string(name) + ", wall repulsion added", with[name]);
   }
   const Outcome none = run(no_stabiliser);
   report("no stabiliser", none);
 
-  const Outcome& def = with["default"];
+  const Outcome& def = without["default"];
   INFO("default: " << def.failure.value_or("survived"));
   REQUIRE_FALSE(def.failure);
   // Measured, the worst of every step: 0.151 at the impact, closest pair
-  // 0.178 l0 (0.082 without the wall repulsion: a particle against the
-  // wall); the monitor stops a run at 0.3 and 0.02 l0.
+  // 0.082 l0 (0.178 with the wall repulsion: a particle against the wall);
+  // the monitor stops a run at 0.3 and 0.02 l0.
   CHECK(def.max_compression < 0.2);
-  CHECK(def.min_pair_distance > 0.1);
-  // The wall repulsion is not what holds the impact: without it the
-  // default holds too, with the same worst compression.
-  CHECK_FALSE(without["default"].failure);
-  CHECK(without["default"].max_compression == Approx(def.max_compression).epsilon(0.05));
+  CHECK(def.min_pair_distance > 0.05);
+  CHECK_FALSE(with["default"].failure);
+  CHECK(with["default"].max_compression == Approx(def.max_compression).epsilon(0.05));
   // Measured: no stabiliser fails at 0.23 s, the plain gradient and no
-  // correction matrix without the wall repulsion at 0.19 and 0.23 s, each
-  // compressed past the monitor's 0.3 (the plain gradient at the left wall
-  // as the column slides down it, the others where the front strikes the
-  // far wall). With the wall repulsion those two reach 0.3 s: what failed
+  // correction matrix at 0.19 and 0.23 s, each compressed past the
+  // monitor's 0.3 (the plain gradient inside the left wall as the column
+  // slides down it, the other inside the far wall where the front strikes
+  // it). With the wall repulsion added those two reach 0.3 s: what failed
   // there was a particle driven into a wall (printed, not required).
   for (const auto& [name, o] : {std::pair{"no stabiliser", none},
-                                std::pair{"plain p_j - p_i, no wall repulsion", without["plain p_j - p_i"]},
-                                std::pair{"no correction matrix, no wall repulsion", without["no correction matrix"]}}) {
+                                std::pair{"plain p_j - p_i", without["plain p_j - p_i"]},
+                                std::pair{"no correction matrix", without["no correction matrix"]}}) {
     INFO(name << ": " << o.failure.value_or("survived"));
     CHECK(o.failure);
     CHECK(o.time < def.time);
@@ -247,24 +251,22 @@ TEST_CASE("a block with vertical edges at Fr = 0.7: stable, the flow separates b
   CHECK(std::abs(ahead) * H / U < 0.1 * wake * H / U);
 }
 
-TEST_CASE("a particle thrown alone at a wall is held there: the dam break to its end with the default walls",
+TEST_CASE("a particle thrown alone at a wall is held there by the wall repulsion: the dam break to its end",
           "[stability]") {
   // At the impact one particle is thrown up the far wall at 4.8 m/s and
   // flies alone across the tank. It carries no pressure, so the extrapolated
-  // wall it meets carries none either: without the default's wall repulsion
-  // (a solid particle closer than l0/2 pushes a fluid one out) it passes
-  // through the left wall at 0.90 s (measured), with it the run holds to 1 s.
+  // wall it meets carries none either: with the defaults it passes through
+  // the left wall at 0.90 s (measured); with the wall repulsion added (a
+  // solid particle closer than l0/2 pushes a fluid one out) the run holds to 1 s.
   omp_set_num_threads(1);
   Case c = dam_break();
   c.t_end = 1.0;
-  REQUIRE(c.stabilisers.back().type == "pair_repulsion");
-  const Outcome def = run(c);
-  c.stabilisers.pop_back();
+  const Outcome def = run(with_wall_repulsion(c));
   const Outcome bare = run(c);
-  for (const auto& [name, o] : {std::pair{"default", def}, std::pair{"without the wall repulsion", bare}})
+  for (const auto& [name, o] : {std::pair{"wall repulsion added", def}, std::pair{"default", bare}})
     std::printf("dam break to 1 s, extrapolated walls, %s: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0%s\n",
                 name, o.time, o.max_compression, o.min_pair_distance, o.failure ? (", " + *o.failure).c_str() : "");
-  INFO("default: " << def.failure.value_or("survived"));
+  INFO("with the wall repulsion: " << def.failure.value_or("survived"));
   CHECK_FALSE(def.failure);
   REQUIRE(bare.failure);
   CHECK_THAT(*bare.failure, Catch::Contains("left the domain"));
@@ -290,7 +292,7 @@ TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kep
 
 TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept within 0.5 %", "[stability]") {
   // cases/oscillating_large.toml: a bump 0.3 h tall swept over its own
-  // length at Fr 0.63; its water rises 0.68 h above the still level.
+  // length at Fr 0.63; its water rises 0.63 h above the still level.
   omp_set_num_threads(1);
   const Case c = load_case(MPE_SOURCE_DIR "/cases/oscillating_large.toml");
   REQUIRE(c.t_end == 2.0);
@@ -361,12 +363,12 @@ TEST_CASE("supercritical Fr 1.2 over a tall semi-ellipse: the precursor steepens
           "[stability]") {
   const auto broke = supercritical_run(1.2, 2.0, 1.0);
   REQUIRE(broke);
-  CHECK(*broke > 0.3);  // 0.81 s measured: the wave first grows, then breaks
+  CHECK(*broke > 0.3);  // 0.82 s measured: the wave first grows, then breaks
 }
 
 TEST_CASE("supercritical Fr 1.5 over a tall semi-ellipse: the precursor steepens and breaks, the run goes on",
           "[stability]") {
   const auto broke = supercritical_run(1.5, 2.5, 2.0);
   REQUIRE(broke);
-  CHECK(*broke > 0.3);  // 1.37 s measured
+  CHECK(*broke > 0.3);  // 1.36 s measured
 }

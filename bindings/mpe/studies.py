@@ -342,7 +342,7 @@ def study_sensitivity(source, out, level, threads=None, progress=None, reuse=Fal
 # soliton's decay over its whole run is study 3's.
 FV = 'type="filtered_viscosity",coefficient='
 STABILISERS = [
-    ("filtered viscosity 0.05 + artificial viscosity 0.02 on fluid pairs + wall repulsion (default)", []),
+    ("filtered viscosity 0.05 + artificial viscosity 0.02 on fluid pairs (default)", []),
     # the minimum pressure at the paper's full weight (the default until it was halved)
     ("as default, minimum-pressure weight 1", ["physics.min_pressure_weight=1"]),
     ("filtered viscosity 0.05 alone", [_stab(FV + "0.05")]),
@@ -418,8 +418,7 @@ def soliton_crest(case, times, *, threads=None):
 
 
 # Study 6's records are rerun when their version is not this one: raise it when
-# a change moves the figures (2: rigid bodies' layers reach down to l0/2, and
-# the default's wall repulsion).
+# a change moves the figures (2: rigid bodies' layers reach down to l0/2).
 STABILISER_RECORD_VERSION = 2
 
 
