@@ -346,7 +346,7 @@ TEST_CASE("pair repulsion parts a close pair to the threshold and leaves the lat
 
 TEST_CASE("the wall repulsion pushes fluid from solids only, and skipping far particles changes nothing",
           "[operators]") {
-  // partners = "solid" (the default's): a fluid particle 0.3 l0 from a wall
+  // partners = "solid" (the wall repulsion): a fluid particle 0.3 l0 from a wall
   // particle is pushed out to 0.5 l0; a fluid pair as close is left alone.
   Patch patch(6, 5);
   const std::size_t wall = patch.at(1, 2, 5), a = patch.at(2, 2, 5), f = patch.at(4, 2, 5), g = patch.at(5, 2, 5);
