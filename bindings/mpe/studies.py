@@ -12,7 +12,6 @@ from __future__ import annotations
 import datetime
 import json
 import math
-import os
 import shutil
 import subprocess
 import time
@@ -472,9 +471,8 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
     run again, so the study can be finished over several sittings (the docs
     keep the records). workers > 1 runs the missing variants as Dask tasks
     on a LocalCluster of that many processes (threads: OpenMP threads each)."""
-    cores = os.cpu_count() or 1
-    if not 1 <= workers <= 4 * cores:
-        raise ValueError(f"--workers = {workers} is out of range [1, {4 * cores}]")
+    from .sweep import check_workers
+    check_workers(workers)
     records = Path(records or out)
     records.mkdir(parents=True, exist_ok=True)
     k = _stabiliser_settings(level)

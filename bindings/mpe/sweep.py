@@ -140,6 +140,14 @@ def write_csv(path: Path, rows, columns=COLUMNS):
             w.writerow({k: r.get(k, "") for k in columns})
 
 
+def check_workers(workers):
+    """--workers must be in [1, 4 x the cores]; returns it."""
+    cores = os.cpu_count() or 1
+    if not 1 <= workers <= 4 * cores:
+        raise ValueError(f"--workers = {workers} is out of range [1, {4 * cores}]")
+    return workers
+
+
 def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="results.csv", log=print,
           run=run_point, columns=COLUMNS):
     """Run `points` (from grid()) on a Dask cluster: the one at `scheduler`
@@ -158,9 +166,7 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
         raise ValueError("the grid names the same point twice")
     cores = os.cpu_count() or 1
     if scheduler is None:
-        workers = workers or 1
-        if not 1 <= workers <= 4 * cores:
-            raise ValueError(f"--workers = {workers} is out of range [1, {4 * cores}]")
+        workers = check_workers(workers or 1)
     threads = threads or max(1, cores // (workers or 1))
     if not 1 <= threads <= 4096:
         raise ValueError(f"--threads = {threads} is out of range [1, 4096]")
