@@ -214,10 +214,12 @@ TEST_CASE("case file: defaults are filled", "[case]") {
   CHECK(c.skin_over_l0 == 0.4);
   CHECK(c.boundary.type == "extrapolated");
   CHECK(c.free_surface.type == "two_criterion");
-  REQUIRE(c.stabilisers.size() == 2);
+  REQUIRE(c.stabilisers.size() == 3);
   CHECK(c.stabilisers[0].type == "filtered_viscosity");
   CHECK(c.stabilisers[1].type == "artificial_viscosity");
   CHECK(std::get<double>(c.stabilisers[1].params.values().at("alpha")) == 0.02);
+  CHECK(c.stabilisers[2].type == "pair_repulsion");
+  CHECK(std::get<std::string>(c.stabilisers[2].params.values().at("response")) == "inelastic");
   CHECK(c.dt == 0.0);
   CHECK(c.courant == 0.3);
   CHECK(c.scheme == "predictor_corrector");

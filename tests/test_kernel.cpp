@@ -377,6 +377,38 @@ TEST_CASE("the wall repulsion pushes fluid from solids only, and skipping far pa
   for (std::size_t i = 0; i < full.size(); ++i) CHECK(skipping[i] == full[i]);
 }
 
+TEST_CASE("the wall stop removes the velocity that closes a wall pair and adds none", "[operators]") {
+  // response = "inelastic": a fluid particle 0.3 l0 from a wall particle,
+  // moving into it obliquely, keeps its velocity along the wall and loses
+  // the part into it; the same particle moving away keeps all of it.
+  Patch patch(6, 5);
+  const std::size_t wall = patch.at(1, 2, 5), a = patch.at(2, 2, 5), b = patch.at(4, 2, 5);
+  patch.kind[wall] = Kind::wall;
+  patch.r[a] = Vec2(1.3, 2.0);  // 0.3 l0 to the right of the wall particle
+  patch.r[b] = Vec2(3.3, 2.0);  // 0.3 l0 from a fluid particle: not a solid pair
+  PluginContext c;
+  Registry<NeighbourSearch>::instance().create("kdtree", Params("neighbours"), c)->build(patch.r, 3.1, patch.nb);
+  Params p("stabiliser.2");
+  p.set("threshold", 0.5);
+  p.set("partners", std::string("solid"));
+  p.set("response", std::string("inelastic"));
+  auto stop = Registry<Stabiliser>::instance().create("pair_repulsion", p, c);
+  std::vector<Vec2> v(patch.r.size(), Vec2::Zero()), dv(patch.r.size(), Vec2::Zero());
+  v[a] = Vec2(-2.0, 0.7);  // into the wall, and along it
+  v[b] = Vec2(-2.0, 0.0);
+  stop->correct_velocity(patch.conf(), v, 0.01, dv);
+  CHECK((v[a] + dv[a] - Vec2(0.0, 0.7)).norm() < 1e-12);
+  for (std::size_t i = 0; i < dv.size(); ++i)
+    if (i != a) CHECK(dv[i].norm() == 0.0);
+  v[a] = Vec2(2.0, 0.7);  // away from the wall: left alone
+  std::fill(dv.begin(), dv.end(), Vec2::Zero());
+  stop->correct_velocity(patch.conf(), v, 0.01, dv);
+  CHECK(dv[a].norm() == 0.0);
+  p.set("response", std::string("bounce"));
+  REQUIRE_THROWS_WITH(Registry<Stabiliser>::instance().create("pair_repulsion", p, c),
+                      Catch::Contains("stabiliser.2.response"));
+}
+
 TEST_CASE("the filtered viscosity's interior switch leaves one-sided supports alone", "[operators]") {
   // A quadratic velocity field on a patch whose edges have one-sided
   // supports: in the bulk the pair's mean gradient removes it exactly; at

@@ -37,13 +37,11 @@ Case dam_break() {
   return c;
 }
 
-// The wall repulsion (not in the default: it acts in a seiche at the end
-// walls, docs/validation_findings.md): a solid particle closer than l0/2
-// pushes a fluid one out.
-Case with_wall_repulsion(Case c) {
-  c.stabilisers.push_back({"pair_repulsion", Params("stabiliser." + std::to_string(c.stabilisers.size()))
-                                                 .set("threshold", 0.5)
-                                                 .set("partners", std::string("solid"))});
+// The default without its wall stop (its last stabiliser: a fluid particle
+// closer than l0/2 to a solid one loses the velocity that closes the pair).
+Case without_wall_stop(Case c) {
+  REQUIRE(c.stabilisers.back().type == "pair_repulsion");
+  c.stabilisers.pop_back();
   return c;
 }
 
@@ -153,8 +151,8 @@ TEST_CASE("a dam break: the default holds through the impact, each part switched
                 name.c_str(), o.time, o.max_compression, o.min_pair_distance, o.max_speed,
                 o.failure ? (", " + *o.failure).c_str() : "");
   };
-  // The parts switched off one at a time, each without and with the wall
-  // repulsion added.
+  // The parts switched off one at a time, each with and without the
+  // default's wall stop.
   Case no_stabiliser = base, plain_gradient = base, no_correction = base;
   no_stabiliser.stabilisers.clear();
   plain_gradient.min_pressure_weight = 0;
@@ -162,33 +160,36 @@ TEST_CASE("a dam break: the default holds through the impact, each part switched
   std::map<std::string, Outcome> with, without;
   for (const auto& [name, c] : {std::pair{"default", base}, std::pair{"plain p_j - p_i", plain_gradient},
                                 std::pair{"no correction matrix", no_correction}}) {
-    without[name] = run(c);
-    with[name] = run(with_wall_repulsion(c));
-    report(name, without[name]);
-    report(std::string(name) + ", wall repulsion added", with[name]);
+    with[name] = run(c);
+    without[name] = run(without_wall_stop(c));
+    report(name, with[name]);
+    report(std::string(name) + ", no wall stop", without[name]);
   }
   const Outcome none = run(no_stabiliser);
   report("no stabiliser", none);
 
-  const Outcome& def = without["default"];
+  const Outcome& def = with["default"];
   INFO("default: " << def.failure.value_or("survived"));
   REQUIRE_FALSE(def.failure);
   // Measured, the worst of every step: 0.151 at the impact, closest pair
-  // 0.082 l0 (0.178 with the wall repulsion: a particle against the wall);
+  // 0.178 l0 (0.082 without the wall stop: a particle against the wall);
   // the monitor stops a run at 0.3 and 0.02 l0.
   CHECK(def.max_compression < 0.2);
   CHECK(def.min_pair_distance > 0.05);
-  CHECK_FALSE(with["default"].failure);
-  CHECK(with["default"].max_compression == Approx(def.max_compression).epsilon(0.05));
+  // The wall stop is not what holds the impact: without it the default
+  // holds too, with the same worst compression.
+  CHECK_FALSE(without["default"].failure);
+  CHECK(without["default"].max_compression == Approx(def.max_compression).epsilon(0.05));
   // Measured: no stabiliser fails at 0.23 s, the plain gradient and no
-  // correction matrix at 0.19 and 0.23 s, each compressed past the
-  // monitor's 0.3 (the plain gradient inside the left wall as the column
-  // slides down it, the other inside the far wall where the front strikes
-  // it). With the wall repulsion added those two reach 0.3 s: what failed
-  // there was a particle driven into a wall (printed, not required).
+  // correction matrix without the wall stop at 0.19 and 0.23 s, each
+  // compressed past the monitor's 0.3 (the plain gradient inside the left
+  // wall as the column slides down it, the other inside the far wall where
+  // the front strikes it). With the wall stop those two reach 0.3 s: what
+  // failed there was a particle driven into a wall (printed, not required;
+  // the plain gradient's failure with it comes later, in the test below).
   for (const auto& [name, o] : {std::pair{"no stabiliser", none},
-                                std::pair{"plain p_j - p_i", without["plain p_j - p_i"]},
-                                std::pair{"no correction matrix", without["no correction matrix"]}}) {
+                                std::pair{"plain p_j - p_i, no wall stop", without["plain p_j - p_i"]},
+                                std::pair{"no correction matrix, no wall stop", without["no correction matrix"]}}) {
     INFO(name << ": " << o.failure.value_or("survived"));
     CHECK(o.failure);
     CHECK(o.time < def.time);
@@ -251,26 +252,31 @@ TEST_CASE("a block with vertical edges at Fr = 0.7: stable, the flow separates b
   CHECK(std::abs(ahead) * H / U < 0.1 * wake * H / U);
 }
 
-TEST_CASE("a particle thrown alone at a wall is held there by the wall repulsion: the dam break to its end",
+TEST_CASE("a particle thrown alone at a wall is held there: the dam break to its end with the default walls",
           "[stability]") {
   // At the impact one particle is thrown up the far wall at 4.8 m/s and
   // flies alone across the tank. It carries no pressure, so the extrapolated
-  // wall it meets carries none either: with the defaults it passes through
-  // the left wall at 0.90 s (measured); with the wall repulsion added (a
-  // solid particle closer than l0/2 pushes a fluid one out) the run holds to 1 s.
+  // wall it meets carries none either: without the default's wall stop it
+  // passes through the left wall at 0.90 s (measured); with it the run holds
+  // to 1 s. The plain gradient, which held to 0.3 s with the wall stop
+  // (above), flings a particle over the 1 m wall at 0.62 s (measured).
   omp_set_num_threads(1);
   Case c = dam_break();
   c.t_end = 1.0;
-  const Outcome def = run(with_wall_repulsion(c));
-  const Outcome bare = run(c);
-  for (const auto& [name, o] : {std::pair{"wall repulsion added", def}, std::pair{"default", bare}})
+  Case plain = c;
+  plain.min_pressure_weight = 0;
+  const Outcome def = run(c), bare = run(without_wall_stop(c)), plain_gradient = run(plain);
+  for (const auto& [name, o] : {std::pair{"default", def}, std::pair{"without the wall stop", bare},
+                                std::pair{"plain p_j - p_i", plain_gradient}})
     std::printf("dam break to 1 s, extrapolated walls, %s: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0%s\n",
                 name, o.time, o.max_compression, o.min_pair_distance, o.failure ? (", " + *o.failure).c_str() : "");
-  INFO("with the wall repulsion: " << def.failure.value_or("survived"));
+  INFO("default: " << def.failure.value_or("survived"));
   CHECK_FALSE(def.failure);
   REQUIRE(bare.failure);
   CHECK_THAT(*bare.failure, Catch::Contains("left the domain"));
   CHECK(bare.time > 0.5);  // well after the impact: the lone particle's flight
+  REQUIRE(plain_gradient.failure);
+  CHECK(plain_gradient.time > 0.3);
 }
 
 TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kept within 0.5 %", "[stability]") {

@@ -340,8 +340,11 @@ def study_sensitivity(source, out, level, threads=None, progress=None, reuse=Fal
 # still forming over the bump's front, cheap to run for every stabiliser; the
 # soliton's decay over its whole run is study 3's.
 FV = 'type="filtered_viscosity",coefficient='
+# A variant that sets its own stabiliser list leaves out the default's wall
+# stop (a fluid particle within l0/2 of a solid one), which no pair in these
+# scenes comes close enough to meet.
 STABILISERS = [
-    ("filtered viscosity 0.05 + artificial viscosity 0.02 on fluid pairs (default)", []),
+    ("filtered viscosity 0.05 + artificial viscosity 0.02 on fluid pairs + wall stop (default)", []),
     # the minimum pressure at the paper's full weight (the default until it was halved)
     ("as default, minimum-pressure weight 1", ["physics.min_pressure_weight=1"]),
     ("filtered viscosity 0.05 alone", [_stab(FV + "0.05")]),

@@ -29,7 +29,7 @@ const std::string av(double alpha) {
 
 const std::vector<Variant> variants{
     {"default: staggered fill, relaxation, minimum-pressure weight 0.5, filtered viscosity 0.05 + "
-     "artificial viscosity 0.02 on fluid pairs",
+     "artificial viscosity 0.02 on fluid pairs + wall stop",
      {}},
     {"as default, square lattice", {"scene.lattice=square"}},
     {"as default, no relaxation", {"scene.settle_time=0"}},

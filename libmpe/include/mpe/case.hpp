@@ -90,9 +90,17 @@ struct Case {
   // (README, "Still water, and the stabiliser chosen"), on fluid pairs only:
   // with the walls at rest in its sum it is a bed friction of about
   // alpha c r_e / 8, which took the Lee soliton's height from 0.51 to 0.46 h.
+  // And a wall that stops a lone particle: one thrown alone at a wall carries
+  // no pressure and meets none in the extrapolated wall, so a fluid particle
+  // closer than l0/2 to a solid one loses the velocity that closes the pair
+  // (no pair on the rest lattice is that close; a push out fed the seiche).
   std::vector<PluginSpec> stabilisers{
       {"filtered_viscosity", Params("stabiliser.0")},
-      {"artificial_viscosity", Params("stabiliser.1").set("alpha", 0.02).set("walls", std::string("slip"))}};
+      {"artificial_viscosity", Params("stabiliser.1").set("alpha", 0.02).set("walls", std::string("slip"))},
+      {"pair_repulsion", Params("stabiliser.2")
+                             .set("threshold", 0.5)
+                             .set("partners", std::string("solid"))
+                             .set("response", std::string("inelastic"))}};
   double dt = 0;                   // s; 0 chooses it from the Courant limits
   double courant = 0.3;            // c dt / l0 when dt is chosen
   // Where step 3 of method.md §7 takes the pressure: "predictor_corrector"
