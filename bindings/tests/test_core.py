@@ -2,6 +2,8 @@
 Python-defined motions, errors."""
 import math
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -233,11 +235,34 @@ def test_a_relaxed_scene_is_read_back_from_the_cache_with_the_same_numbers(tmp_p
     assert (tmp_path / "again" / "gauges.csv").read_bytes() == (tmp_path / "uncached" / "gauges.csv").read_bytes()
 
 
+def test_a_scene_does_not_depend_on_the_scenes_built_before_it_in_the_process(tmp_path, monkeypatch):
+    # The fill's surface calibration is kept per process. Two tanks with the
+    # same depth / l0 and the same numerics but another l0 (0.04 m at l0 /
+    # 10 and 0.1 m at l0 / 10) once shared it: the second tank's fill then
+    # moved by 2e-7 l0, enough for a breaking flow to take another course.
+    monkeypatch.setenv("MPE_CACHE_DIR", str(tmp_path / "cache"))
+
+    def tank(h):
+        c = mpe.Case()
+        c.depth, c.l0 = h, h / 10
+        c.add_tank(0.0, 6 * h, 2 * h)
+        return c
+
+    script = ("import sys, numpy as np, mpe\n"
+              "mpe._core.set_threads(1)\n"
+              "c = mpe.Case(); c.depth, c.l0 = 0.1, 0.01; c.add_tank(0.0, 0.6, 0.2)\n"
+              "np.save(sys.argv[1], np.array(mpe.Simulation(c).positions))\n")
+    alone = tmp_path / "alone.npy"
+    subprocess.run([sys.executable, "-c", script, str(alone)], check=True)
+    mpe._core.set_threads(1)  # the same thread count: the relaxation's sums
+    mpe.Simulation(tank(0.04))
+    after = np.array(mpe.Simulation(tank(0.1)).positions)
+    assert np.array_equal(after, np.load(alone))
+
+
 def test_ctrl_c_stops_a_run_cleanly_and_keeps_the_series(tmp_path):
     import json
     import signal
-    import subprocess
-    import sys
     import time
 
     out = tmp_path / "run"
@@ -272,8 +297,6 @@ def test_ctrl_c_while_the_scene_relaxes_stops_at_once_and_writes_nothing(tmp_pat
     # thread); a Ctrl-C then raises KeyboardInterrupt within a few dozen steps,
     # from mpe.run and from Simulation alike, and no output directory is made.
     import signal
-    import subprocess
-    import sys
     import time
 
     for call in ("mpe.run(c, out, threads=1)", "mpe.Simulation(c)"):

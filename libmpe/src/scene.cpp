@@ -462,7 +462,7 @@ void Solver::settle(double duration, double tau, const RelaxationPoll& poll) {
 // then lies at the fluid regions' top, y = h. The same tank gives the
 // gauges' offset: what their rule reads above that surface at rest (the
 // relaxed top rows stand closer than the fill's: about 0.04 l0). Both
-// cached per process.
+// cached per process, for the same probe only.
 std::pair<double, double> Solver::surface_calibration(const Solver& s) {
   const Case& c = s.case_;
   const double l0 = c.l0, depth = std::min(c.depth, 16 * l0), width = 48 * l0;
@@ -477,10 +477,15 @@ std::pair<double, double> Solver::surface_calibration(const Solver& s) {
   cal.sound_speed_factor = s.context_.sound_speed / std::sqrt(c.g * depth);  // the case's c and dt
   cal.dt = s.dt_;
   cal.settle_time = 0;
+  // Every number the probe runs with: the offsets are not scale-free (nu
+  // and g set a particle Reynolds number), so a value kept for another l0
+  // or dt made a run depend on which cases the process had run before.
   std::string key = c.numerics_key();
-  for (double v : {c.rho, c.nu, c.g, depth / l0, cal.sound_speed_factor,
-                   c.dt > 0 ? c.dt * s.context_.sound_speed / l0 : 0.0})
-    key.append("|").append(to_string(Params::Value(v)));
+  for (double v : {c.rho, c.nu, c.g, l0, depth, cal.sound_speed_factor, s.dt_}) {
+    char text[32];
+    std::snprintf(text, sizeof text, "|%.17g", v);
+    key += text;
+  }
   static std::mutex mutex;
   static std::map<std::string, std::pair<double, double>> cache;  // offsets / l0
   {
