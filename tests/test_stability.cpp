@@ -298,7 +298,7 @@ TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kep
 
 TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept within 0.5 %", "[stability]") {
   // cases/oscillating_large.toml: a bump 0.3 h tall swept over its own
-  // length at Fr 0.63; its water rises 0.63 h above the still level.
+  // length at Fr 0.63; its water rises 0.70 h above the still level.
   omp_set_num_threads(1);
   const Case c = load_case(MPE_SOURCE_DIR "/cases/oscillating_large.toml");
   REQUIRE(c.t_end == 2.0);
