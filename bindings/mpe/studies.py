@@ -341,8 +341,8 @@ def study_sensitivity(source, out, level, threads=None, progress=None, reuse=Fal
 # soliton's decay over its whole run is study 3's.
 FV = 'type="filtered_viscosity",coefficient='
 # A variant that sets its own stabiliser list leaves out the default's wall
-# stop (a fluid particle within l0/2 of a solid one), which no pair in these
-# scenes comes close enough to meet.
+# stop (a fluid particle within l0/2 of a solid one), which at rest meets no
+# pair and moved the coarse Lee case's gauges by 2.6e-9 m.
 STABILISERS = [
     ("filtered viscosity 0.05 + artificial viscosity 0.02 on fluid pairs + wall stop (default)", []),
     # the minimum pressure at the paper's full weight (the default until it was halved)

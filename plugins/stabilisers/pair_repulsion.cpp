@@ -71,7 +71,7 @@ class PairRepulsion final : public Stabiliser {
 }  // namespace
 }  // namespace mpe
 
-MPE_PLUGIN(Stabiliser, pair_repulsion, "pairs closer than a fraction of l0 pushed apart (dynamic stabilisation)",
+MPE_PLUGIN(Stabiliser, pair_repulsion, "pairs closer than a fraction of l0 pushed apart (dynamic stabilisation), or their closing velocity removed",
            {{"threshold", "0.8", "distance in l0 below which a pair is pushed apart (0.1..1)"},
             {"partners", "\"all\"", "\"all\" (fluid and solid partners) or \"solid\" (walls, dummies and beds only)"},
             {"response", "\"push\"", "\"push\" (the overlap undone in a step) or \"inelastic\" (the closing velocity removed)"}},
