@@ -196,6 +196,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("settle_time", &Case::settle_time)
       .def_readwrite("settle_damping", &Case::settle_damping)
       .def_readwrite("settle_cache", &Case::settle_cache)
+      .def_readwrite("trim", &Case::trim)
+      .def_readwrite("keep", &Case::keep)
       .def_readwrite("t_end", &Case::t_end)
       .def_readwrite("output_interval", &Case::output_interval)
       .def_readwrite("gauge_interval", &Case::gauge_interval)
@@ -382,6 +384,13 @@ PYBIND11_MODULE(_core, m) {
         return py::dict("fluid"_a = c.fluid, "wall"_a = c.wall, "dummy"_a = c.dummy, "msd"_a = c.msd,
                         "total"_a = c.total);
       })
+      .def_property_readonly("economy", [](const Simulation& s) {
+        const Economy& e = s.solver.economy();
+        return py::dict("trimmed"_a = e.trimmed, "note"_a = e.note, "modelled_x"_a = py::make_tuple(e.x0, e.x1),
+                        "full_x"_a = py::make_tuple(e.full_x0, e.full_x1), "signal_speed"_a = e.signal_speed,
+                        "particles_full"_a = s.solver.full_counts().total);
+      }, "Scene economy (scene.trim): whether the scene was cut, the water's x-range modelled and the "
+         "whole scene's (m), the signal speed bound (m/s), the whole scene's particle count.")
       .def_property_readonly("lattice", [](const Simulation& s) {
         const Lattice& l = s.solver.lattice();
         return py::dict("n0"_a = l.n0, "lambda"_a = l.lambda, "m0"_a = l.m0);
@@ -479,6 +488,7 @@ PYBIND11_MODULE(_core, m) {
           return py::dict("steps"_a = r.steps, "dt"_a = r.dt, "t_end"_a = r.t_end,
                           "wall_seconds"_a = r.wall_seconds,
                           "us_per_particle_step"_a = r.us_per_particle_step, "particles"_a = r.particles,
+                          "full_particles"_a = r.full_particles,
                           "threads"_a = r.threads, "stopped"_a = r.stopped,
                           "resumed_from"_a = r.resumed_from >= 0 ? py::object(py::float_(r.resumed_from)) : py::none(),
                           "checkpoints"_a = r.checkpoints);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "mpe/case_file.hpp"
 #include "mpe/error.hpp"
@@ -29,6 +30,8 @@ l0 = 0.002
 re_over_l0 = 4.0
 start = "lattice"
 settle_time = 0.5
+trim = false
+keep = [0.1, 0.4]
 [scene.tank]
 x0 = 0.0
 length = 0.5
@@ -122,6 +125,8 @@ TEST_CASE("case file: a full case gives the expected values", "[case]") {
   CHECK(c.re_over_l0 == 4.0);
   CHECK(c.start == "lattice");
   CHECK(c.settle_time == 0.5);
+  CHECK_FALSE(c.trim);
+  CHECK(c.keep == std::vector<double>{0.1, 0.4});
 
   // The tank gives three walls and one water rectangle, then the extras follow.
   REQUIRE(c.fluid.size() == 2);
@@ -204,6 +209,8 @@ TEST_CASE("case file: defaults are filled", "[case]") {
   CHECK(c.re_over_l0 == 3.1);
   CHECK(c.start == "hydrostatic");
   CHECK(c.settle_time < 0);  // auto: 20 sqrt(h / g)
+  CHECK(c.trim);
+  CHECK(c.keep.empty());
   CHECK(c.lattice == "staggered");
   REQUIRE(c.walls.size() == 3);
   CHECK(c.walls[1].y1 == Approx(0.08));  // wall_height defaults to 2 depth
@@ -321,6 +328,9 @@ TEST_CASE("case file: errors name the key and the accepted range", "[case]") {
                         Contains("time.output_interval"));
     REQUIRE_THROWS_WITH(parse_case(minimal_case, {"scene.re_over_l0=6"}),
                         Contains("scene.re_over_l0") && Contains("[2, 5]"));
+    REQUIRE_THROWS_WITH(parse_case(minimal_case, {"scene.keep=[0.3, 0.1]"}),
+                        Contains("scene.keep") && Contains("[x0, x1]"));
+    REQUIRE_THROWS_WITH(parse_case(minimal_case, {"scene.keep=[0.3]"}), Contains("scene.keep"));
   }
   SECTION("wrong types") {
     REQUIRE_THROWS_WITH(parse_case(minimal_case, {"scene.depth=\"deep\""}),

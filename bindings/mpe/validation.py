@@ -229,12 +229,19 @@ def simulate(case, times=(), x=None, *, threads=None, progress=None) -> Measured
     if x is None:
         x = np.arange(x0 + case.l0, x1 - case.l0, case.l0 / 2)
     x = np.asarray(x, float)
+    targets = sorted(float(t) for t in times if 0 <= t <= case.t_end)
     start = _time.perf_counter()
-    sim = _core.Simulation(case)
+    keep = case.keep
+    if targets and x.size:  # the profiles are measured too: the scene economy keeps them
+        lo, hi = keep if keep else (np.inf, -np.inf)
+        case.keep = [float(min(x.min(), lo)), float(max(x.max(), hi))]
+    try:
+        sim = _core.Simulation(case)
+    finally:
+        case.keep = keep
     setup = _time.perf_counter() - start  # scene, fill and relaxation
     bar = ProgressBar() if (progress or (progress is None and ProgressBar.wanted())) else None
     out = Measured(x=x)
-    targets = sorted(float(t) for t in times if 0 <= t <= case.t_end)
     chunk = max(case.t_end / 200, 1e-9)
     loop = _time.perf_counter()
 

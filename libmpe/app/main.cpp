@@ -202,7 +202,13 @@ int run(Args a) {
   const bool tty = isatty(STDERR_FILENO) != 0;
   bool line_open = false;
   auto last_plain = std::chrono::steady_clock::now();
+  bool economy_said = false;
   options.progress = [&](const mpe::Progress& p) {
+    if (p.economy && p.economy->trimmed && !economy_said) {  // once, on a line of its own
+      if (line_open) std::fputc('\n', stderr);
+      std::fprintf(stderr, "scene: %s\n", p.economy->note.c_str());
+      economy_said = true, line_open = false;
+    }
     char buf[160];
     if (p.relaxing)
       std::snprintf(buf, sizeof buf, "relaxing before t = 0: %.3f/%.3f s  ETA %s", p.time, p.t_end,
@@ -243,12 +249,14 @@ int run(Args a) {
   }
   close_line();
 
-  char resumed[48] = "";
+  char resumed[48] = "", whole[64] = "";
+  if (s.full_particles != s.particles)
+    std::snprintf(whole, sizeof whole, " (of %zu in the whole scene)", s.full_particles);
   if (s.resumed_from >= 0) std::snprintf(resumed, sizeof resumed, ", resumed at t = %.6g s", s.resumed_from);
   std::printf(
-      "mpe: %s: %zu particles, %ld steps, dt = %.3g s, t = %.6g s%s, %.1f s wall, %.3g "
+      "mpe: %s: %zu particles%s, %ld steps, dt = %.3g s, t = %.6g s%s, %.1f s wall, %.3g "
       "us/particle-step (%d threads), output %s%s\n",
-      c.name.c_str(), s.particles, s.steps, s.dt, s.t_end, resumed, s.wall_seconds,
+      c.name.c_str(), s.particles, whole, s.steps, s.dt, s.t_end, resumed, s.wall_seconds,
       s.us_per_particle_step, s.threads, options.out_dir.string().c_str(),
       s.stopped ? " (stopped early; continue with mpe run --resume DIR)" : "");
   std::fflush(stdout);

@@ -92,6 +92,11 @@ void Case::validate() const {
     in_range("body." + std::to_string(b) + ".x_center", bodies[b].x_center, -big, big);
     one_of("body." + std::to_string(b) + ".mode", bodies[b].mode, {"rigid", "deforming"});
   }
+  if (!keep.empty()) {
+    if (keep.size() != 2) throw CaseError("'scene.keep' must be [x0, x1] (m), got " + std::to_string(keep.size()) + " numbers");
+    in_range("scene.keep.0", keep[0], -big, big);
+    in_range("scene.keep.1", keep[1], keep[0], big, true);
+  }
   in_range("neighbours.skin", skin_over_l0, 0, 2);
   in_range("time.end", t_end, 0, big, true);
   in_range("time.dt", dt, 0, 1e-3, false, true);  // method.md §7: dt < 1e-3 s

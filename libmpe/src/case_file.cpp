@@ -24,6 +24,9 @@
 //   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": sqrt(h / g)
 //   settle_cache = true           # read the relaxed state back from the cache when the
 //                                 #   same scene was relaxed before (MPE_CACHE_DIR)
+//   trim = true                   # with gauges: build only the water that can reach them
+//                                 #   by time.end (README, "Scene economy"); false: all of it
+//   keep = [1.0, 2.0]             # x-range (m) the economy keeps besides the gauges, x1 > x0
 //
 //   [scene.tank]                  # optional: bed, two end walls and the water
 //   x0 = 0.0                      # m, [-1e4, 1e4], default 0
@@ -283,7 +286,7 @@ void read_physics(const toml::table& t, Case& c) {
 void read_scene(const toml::table& t, Case& c) {
   Params p = fixed_section(t, "scene",
                            {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time", "settle_damping",
-                            "settle_cache"},
+                            "settle_cache", "trim", "keep"},
                            {"tank", "fluid", "wall"});
   c.depth = ranged(p, "depth", std::nullopt, 0, kBig, true, false);
   // At least four particles over the depth, or there is no interior at all.
@@ -301,6 +304,13 @@ void read_scene(const toml::table& t, Case& c) {
   if (!automatic("settle_damping") && p.has("settle_damping"))
     c.settle_damping = ranged(p, "settle_damping", std::nullopt, 0, 100, true, false);
   c.settle_cache = p.flag("settle_cache", c.settle_cache);
+  c.trim = p.flag("trim", c.trim);
+  if (p.has("keep")) {
+    c.keep = p.numbers("keep");
+    if (c.keep.size() != 2 || !std::isfinite(c.keep[0]) || !std::isfinite(c.keep[1]) || !(c.keep[1] > c.keep[0]))
+      throw CaseError("'scene.keep' = " + to_string(Params::Value(c.keep)) +
+                      " must be [x0, x1] (m) with the second > the first");
+  }
   p.check_all_used();
 
   const toml::table& tank = sub_table(t, "scene", "tank");

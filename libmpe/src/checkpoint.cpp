@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'P', 'E', 'C', 'K', 'P', '1', '\0'};
+constexpr char kMagic[8] = {'M', 'P', 'E', 'C', 'K', 'P', '2', '\0'};
 
 class Writer {
  public:
@@ -93,6 +93,7 @@ void write_checkpoint(const fs::path& file, const Checkpoint& c) {
   w.text(c.gauges);
   w.value(c.fingerprint);
   w.value(c.time), w.value(c.steps), w.value(c.surface_offset), w.value(c.gauge_offset);
+  w.value(c.modelled_x0), w.value(c.modelled_x1);
   w.array(c.position), w.array(c.velocity), w.array(c.pressure), w.array(c.number_density);
   w.array(c.free_surface);
   Hash h;
@@ -131,7 +132,10 @@ Checkpoint read_checkpoint(const fs::path& file) {
   Reader r(data, file);
   char magic[8];
   r.raw(magic, sizeof magic);
-  if (std::string(magic, 8) != std::string(kMagic, 8)) r.fail("not an mpe checkpoint");
+  if (std::string(magic, 8) != std::string(kMagic, 8))
+    r.fail(std::string(magic, 6) == std::string(kMagic, 6)
+               ? "written by an older mpe (its format lacks the scene's modelled extent): run the case again"
+               : "not an mpe checkpoint");
   if (data.size() < sizeof kMagic + sizeof(std::uint64_t)) r.fail("truncated");
   Hash h;
   h.bytes(data.data(), data.size() - sizeof(std::uint64_t));
@@ -146,6 +150,7 @@ Checkpoint read_checkpoint(const fs::path& file) {
   c.fingerprint = r.value<std::uint64_t>();
   c.time = r.value<double>(), c.steps = r.value<long>();
   c.surface_offset = r.value<double>(), c.gauge_offset = r.value<double>();
+  c.modelled_x0 = r.value<double>(), c.modelled_x1 = r.value<double>();
   c.position = r.array<Vec2>(), c.velocity = r.array<Vec2>();
   c.pressure = r.array<double>(), c.number_density = r.array<double>();
   c.free_surface = r.array<std::uint8_t>();

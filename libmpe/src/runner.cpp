@@ -252,6 +252,15 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   const ParticleCounts n = s.counts();
   j.key("particles").begin_object().field("fluid", n.fluid).field("wall", n.wall)
       .field("dummy", n.dummy).field("msd", n.msd).field("total", n.total).end_object();
+  // Scene economy: the water modelled and what the cut saved.
+  const Economy& e = s.economy();
+  const ParticleCounts& full = s.full_counts();
+  j.key("economy").begin_object().field("trim", c.trim).field("trimmed", e.trimmed).field("note", e.note);
+  j.key("modelled_x").begin_array().value(e.x0).value(e.x1).end_array();
+  j.key("full_x").begin_array().value(e.full_x0).value(e.full_x1).end_array();
+  j.field("signal_speed", e.signal_speed).field("particles_full", full.total)
+      .field("particle_steps_saved", static_cast<double>(full.total - n.total) * static_cast<double>(r.steps));
+  j.end_object();
   j.field("steps", r.steps);
   j.field("threads", r.threads);
   j.field("wall_seconds", r.wall_seconds);
@@ -420,6 +429,7 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
         pr.particle_steps_per_second = static_cast<double>(total) * record.steps / wall;
         const double done = t - t_start;
         pr.eta_seconds = done > 0 ? wall * std::max(0.0, c.t_end - t) / done : 0.0;
+        pr.economy = &solver.economy();
         options.progress(pr);
       }
       last_good.position = p.position, last_good.velocity = p.velocity, last_good.pressure = p.pressure;
@@ -461,6 +471,7 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
   summary.wall_seconds = record.wall_seconds;
   summary.us_per_particle_step = record.us_per_particle_step;
   summary.particles = total;
+  summary.full_particles = solver.full_counts().total;
   summary.threads = threads;
   summary.stopped = record.stopped;
   summary.resumed_from = record.resumed_from;

@@ -54,6 +54,21 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
                            : std::shared_ptr<SeabedMotion>(Registry<SeabedMotion>::instance().create(
                                  spec.motion.type, spec.motion.params, context_)));
   }
+  // Scene economy (economy.hpp): the water the gauges need by t_end. A
+  // resumed run is built as its checkpoint was, and refused if its new end
+  // time or gauges need more.
+  economy_ = plan_economy(c, shapes_, motions_);
+  if (from) {
+    const bool whole = !(from->modelled_x0 > economy_.full_x0 || from->modelled_x1 < economy_.full_x1);
+    if (!whole && (economy_.x0 < from->modelled_x0 - 1e-9 || economy_.x1 > from->modelled_x1 + 1e-9))
+      throw CaseError("the checkpoint's run modelled the water over x in [" + fmt(from->modelled_x0) + ", " +
+                      fmt(from->modelled_x1) + "] m (scene.trim: what its gauges needed by its time.end); "
+                      "these gauges and time.end = " + fmt(c.t_end) + " s need [" + fmt(economy_.x0) + ", " +
+                      fmt(economy_.x1) + "] m: run the case again from the start (or with scene.trim = false)");
+    economy_.trimmed = !whole;
+    economy_.x0 = from->modelled_x0, economy_.x1 = from->modelled_x1;
+    if (whole) economy_.note = "resumed as its checkpoint was built: the whole scene";
+  }
   check_scene();
   double v_c = std::sqrt(c.g * c.depth);
   for (const auto& m : motions_) v_c = std::max(v_c, m->peak_speed());
@@ -95,7 +110,14 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
   else if (c.start == "hydrostatic" && settle_time_ > 0 && !calibrating)
     std::tie(surface_offset_, gauge_offset_) = surface_calibration(*this);
 
+  if (economy_.trimmed) {  // the whole scene's particles first, for the report
+    build_scene();
+    full_counts_ = counts();
+    particles_ = Particles{};
+    case_ = trim_case(case_, economy_.x0, economy_.x1);
+  }
   build_scene();
+  if (!economy_.trimmed) full_counts_ = counts();
   fingerprint_ = compute_fingerprint();
   if (from && (from->fingerprint != fingerprint_ || from->position.size() != particles_.size()))
     throw CaseError("the checkpoint was written from another scene or numerics (" +
@@ -176,6 +198,7 @@ Checkpoint Solver::checkpoint() const {
   c.fingerprint = fingerprint_;
   c.time = time_, c.steps = steps_;
   c.surface_offset = surface_offset_, c.gauge_offset = gauge_offset_;
+  c.modelled_x0 = economy_.x0, c.modelled_x1 = economy_.x1;
   c.position = particles_.position, c.velocity = particles_.velocity;
   c.pressure = particles_.pressure, c.number_density = particles_.number_density;
   c.free_surface = particles_.free_surface;

@@ -127,6 +127,13 @@ struct Case {
   // relax again (see relaxation_cache.cpp for the key; a field that changes
   // the relaxation must be in it). The same numbers either way.
   bool settle_cache = true;
+  // Scene economy (economy.hpp): with gauges (or a kept range), build only
+  // the water whose waves can reach them and return from a cut by t_end;
+  // false builds every rectangle whole.
+  bool trim = true;
+  // An x-range [x0, x1] (m) measured besides the gauges (frames, profiles):
+  // the economy keeps it as it keeps a gauge. Empty: the gauges alone.
+  std::vector<double> keep;
 
   // time and output
   double t_end = 1.0;              // s

@@ -31,6 +31,9 @@ struct Checkpoint {
   double time = 0;  // s
   long steps = 0;
   double surface_offset = 0, gauge_offset = 0;  // m (Solver's accessors of the same names)
+  // The water's x-range the scene was built with (scene.trim, economy.hpp):
+  // a resumed run is built with it, whatever its new end time would trim.
+  double modelled_x0 = 0, modelled_x1 = 0;  // m
   std::vector<Vec2> position, velocity;
   std::vector<double> pressure, number_density;
   std::vector<std::uint8_t> free_surface;

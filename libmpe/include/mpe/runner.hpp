@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mpe/case.hpp"
+#include "mpe/economy.hpp"
 
 namespace mpe {
 
@@ -18,6 +19,8 @@ struct Progress {
   long step = 0;
   double particle_steps_per_second = 0;
   double eta_seconds = 0;  // estimated wall time left
+  // The run's scene economy (what was left out of the scene), in the run's reports.
+  const Economy* economy = nullptr;
 };
 
 struct RunOptions {
@@ -41,6 +44,7 @@ struct RunSummary {
   long steps = 0;
   double dt = 0, t_end = 0, wall_seconds = 0, us_per_particle_step = 0;
   std::size_t particles = 0;
+  std::size_t full_particles = 0;  // of the whole scene (scene.trim): particles when nothing was cut
   int threads = 1;
   bool stopped = false;  // stopped early through RunOptions::stop
   double resumed_from = -1;  // s: the checkpoint's time, when resumed; else -1

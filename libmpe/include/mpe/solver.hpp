@@ -9,6 +9,7 @@
 #include "mpe/boundary.hpp"
 #include "mpe/case.hpp"
 #include "mpe/checkpoint.hpp"
+#include "mpe/economy.hpp"
 #include "mpe/free_surface.hpp"
 #include "mpe/kernel.hpp"
 #include "mpe/neighbour_search.hpp"
@@ -70,6 +71,11 @@ class Solver {
   const PluginContext& context() const { return context_; }
   const Kernel& kernel() const { return *kernel_; }
   ParticleCounts counts() const;
+  // Scene economy: what was modelled of the case's scene (settings() is the
+  // case as built, cut where economy().trimmed), and the whole scene's
+  // particle counts (counts() when nothing was cut).
+  const Economy& economy() const { return economy_; }
+  const ParticleCounts& full_counts() const { return full_counts_; }
   long neighbour_builds() const { return builds_; }
   // Refreshes of the movers' lists alone (see update_neighbours).
   long list_refreshes() const { return refreshes_; }
@@ -202,6 +208,8 @@ class Solver {
   std::uint64_t fingerprint_ = 0;
   bool lists_stale_ = false;  // place_fluid moved particles: rebuild at the next step
   PhaseSeconds phases_;
+  Economy economy_;
+  ParticleCounts full_counts_;
   bool damping_ = false;  // settling phase
   bool relaxed_from_cache_ = false;
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any

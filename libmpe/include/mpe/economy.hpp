@@ -1,0 +1,52 @@
+#pragma once
+// Scene economy: build only the part of a scene that can change what it
+// measures (scene.trim, README "Scene economy").
+//
+// The water starts at rest, so every wave starts at a source: a body over
+// its path, or water the fill leaves out of balance (a region whose top is
+// not the still-water level, a side that ends in air). A wall put at x_w
+// closes the cut; its reflection can reach the gauges only along a path
+// source -> x_w -> gauge, travelled at no more than the fastest gravity
+// signal c_g. The cut is kept where that path takes longer than the run:
+//
+//   t + (|x_w - S(t)| + |x_w - x_gauge|) / c_g >= t_end  for every source
+//   point S(t) active at t in [0, t_end],
+//
+// with c_g = 1.5 sqrt(g H), H the deepest water: a solitary wave at the
+// breaking limit a = 0.78 H travels at 1.33 sqrt(g H), and 1.5 leaves 12 %
+// over it. The cut also stays 4 h from every source (the flow that does not
+// propagate decays over a few depths) and 2 r_e beyond every gauge. Each
+// side is cut independently, and a side is left whole when the cut saves
+// nothing (the scene's own wall is within the reach).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mpe/bed_shape.hpp"
+#include "mpe/case.hpp"
+#include "mpe/seabed_motion.hpp"
+
+namespace mpe {
+
+struct Economy {
+  bool trimmed = false;
+  // What was left out, or why nothing was (for the progress line and run.json).
+  std::string note;
+  double x0 = 0, x1 = 0;            // the modelled water's x-range (m)
+  double full_x0 = 0, full_x1 = 0;  // the whole scene's water (m)
+  double signal_speed = 0;          // c_g (m/s); 0 when not computed
+};
+
+// The range of the case's water that the gauges need by c.t_end, given
+// each body's shape and motion (in c.bodies' order). Not trimmed when
+// c.trim is off, the case has no gauges, nothing forces the water (all of
+// it is then the measurement: a scene at rest), or no side can be cut.
+Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>& shapes,
+                     const std::vector<std::shared_ptr<SeabedMotion>>& motions);
+
+// The case's water and walls cut to x in [x0, x1], each cut side closed by a
+// vertical wall as tall as the scene's tallest wall (at least h over the
+// water's top); its gauges, bodies and everything else unchanged.
+Case trim_case(const Case& c, double x0, double x1);
+
+}  // namespace mpe
