@@ -16,6 +16,7 @@
 
 #include "mpe/boundary.hpp"
 #include "mpe/case_file.hpp"
+#include "mpe/economy.hpp"
 #include "mpe/gauge.hpp"
 #include "mpe/monitor.hpp"
 #include "mpe/registry.hpp"
@@ -154,6 +155,11 @@ struct Simulation {
   std::vector<double> times, elevations;  // elevations: row per sample, NaN = no reading
 };
 
+py::dict economy_dict(const Economy& e) {
+  return py::dict("trimmed"_a = e.trimmed, "note"_a = e.note, "modelled_x"_a = py::make_tuple(e.x0, e.x1),
+                  "full_x"_a = py::make_tuple(e.full_x0, e.full_x1), "signal_speed"_a = e.signal_speed);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -286,6 +292,9 @@ PYBIND11_MODULE(_core, m) {
         "Load a TOML case; overrides are 'dotted.key=value' strings.");
   m.def("parse_case", &parse_case, "text"_a, "overrides"_a = std::vector<std::string>{},
         "source"_a = "case");
+  m.def("plan_economy", [](const Case& c) { return economy_dict(plan_economy(c)); }, "case"_a,
+        "What the scene economy (scene.trim) would model of the case, without building it: trimmed, "
+        "note, modelled_x and full_x (m), signal_speed (m/s).");
 
   py::class_<Simulation>(m, "Simulation", "The MPE solver on a case's scene (built on construction), "
                                           "with the case's gauges sampled as a run samples them.")
@@ -385,10 +394,9 @@ PYBIND11_MODULE(_core, m) {
                         "total"_a = c.total);
       })
       .def_property_readonly("economy", [](const Simulation& s) {
-        const Economy& e = s.solver.economy();
-        return py::dict("trimmed"_a = e.trimmed, "note"_a = e.note, "modelled_x"_a = py::make_tuple(e.x0, e.x1),
-                        "full_x"_a = py::make_tuple(e.full_x0, e.full_x1), "signal_speed"_a = e.signal_speed,
-                        "particles_full"_a = s.solver.full_counts().total);
+        py::dict d = economy_dict(s.solver.economy());
+        d["particles_full"] = s.solver.full_counts().total;
+        return d;
       }, "Scene economy (scene.trim): whether the scene was cut, the water's x-range modelled and the "
          "whole scene's (m), the signal speed bound (m/s), the whole scene's particle count.")
       .def_property_readonly("lattice", [](const Simulation& s) {

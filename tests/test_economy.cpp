@@ -12,7 +12,6 @@
 #include "mpe/economy.hpp"
 #include "mpe/error.hpp"
 #include "mpe/gauge.hpp"
-#include "mpe/registry.hpp"
 #include "mpe/runner.hpp"
 #include "mpe/solver.hpp"
 #include "scenes.hpp"
@@ -35,17 +34,7 @@ Case long_tank() {
   return c;
 }
 
-Economy plan(const Case& c) {
-  PluginContext ctx;
-  ctx.l0 = c.l0, ctx.depth = c.depth, ctx.g = c.g;
-  std::vector<std::shared_ptr<BedShape>> shapes;
-  std::vector<std::shared_ptr<SeabedMotion>> motions;
-  for (const BodySpec& b : c.bodies) {
-    shapes.emplace_back(Registry<BedShape>::instance().create(b.shape.type, b.shape.params, ctx));
-    motions.emplace_back(Registry<SeabedMotion>::instance().create(b.motion.type, b.motion.params, ctx));
-  }
-  return plan_economy(c, shapes, motions);
-}
+Economy plan(const Case& c) { return plan_economy(c); }
 
 // Every gauge's elevation at every step (m), NaN where it cannot read.
 std::vector<std::vector<double>> gauge_series(const Case& c, ParticleCounts* counts = nullptr) {

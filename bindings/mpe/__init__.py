@@ -14,6 +14,7 @@ from ._core import (  # noqa: F401
     WaveGauge,
     load_case,
     parse_case,
+    plan_economy,
     registries,
 )
 from ._core import _run
@@ -22,7 +23,7 @@ from .progress import ProgressBar
 
 __all__ = [
     "Case", "CaseError", "RunError", "SeabedMotion", "Simulation", "WaveGauge",
-    "GaugeSeries", "load_case", "open_run", "parse_case", "registries", "run",
+    "GaugeSeries", "load_case", "open_run", "parse_case", "plan_economy", "registries", "run",
 ]
 
 

@@ -4,6 +4,7 @@ reference, run the validation studies.
   python -m mpe plot RUN_DIR         gauges.png, diagnostics.png and a snapshot PNG of a run
   python -m mpe validate CASE.toml   figures, error table and metrics of a case
   python -m mpe studies              the validation studies (docs/validation.md)
+  python -m mpe economy              the whole scenes against the economised ones (docs/economy_*.md)
 """
 from __future__ import annotations
 
@@ -125,6 +126,16 @@ def _stability(args) -> int:
     return 1 if errors else 0
 
 
+def _economy(args) -> int:
+    from . import economy
+
+    rows = economy.run(coarse=args.coarse, cases=args.cases, threads=args.threads, docs=args.docs,
+                       source=Path(args.source))
+    if args.docs:
+        print(f"written: {Path(args.docs) / ('economy_' + ('coarse' if args.coarse else 'paper') + '.md')}")
+    return 0 if rows else 2
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mpe", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -199,6 +210,15 @@ def main(argv=None) -> int:
     m.add_argument("--workers", type=int, default=1, help="LocalCluster worker processes (default 1)")
     m.add_argument("--threads", type=int, help="OpenMP threads per run (default: the cores over the workers)")
     m.set_defaults(func=_stability)
+
+    e = sub.add_parser("economy", help="run each case whole and economised (scene.trim); --docs writes "
+                                       "DOCS/economy_paper.md (or _coarse)")
+    e.add_argument("--coarse", action="store_true", help="the coarse cases (minutes), not the paper's set-ups")
+    e.add_argument("--cases", nargs="+", help="only these case names")
+    e.add_argument("--docs", help="write DOCS/economy_<level>.md and .json")
+    e.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
+    e.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
+    e.set_defaults(func=_economy)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -378,3 +378,42 @@ def test_long_calls_let_other_python_threads_run():
         inside = [x for x in ticks if a < x < b]
         # a beat every 10 ms (and no gap of a second) while the call runs
         assert len(inside) > 0.3 * (b - a) / 0.01 and np.max(np.diff([a] + inside + [b])) < 1.0, (b - a, len(inside))
+
+
+def bump_tank():
+    """A 3 m tank with Lee's bump started at 0.4 m/s from 0.5 m, a gauge at 1 m, 0.6 s."""
+    c = small_tank(l0=0.004, length=3.0)
+    c.add_body(0.5, "semi_ellipse", {"length": 0.049, "height": 0.0065}, "instantaneous", {"speed": 0.4})
+    c.add_gauge("g", 1.0)
+    c.t_end = 0.6
+    c.settle_time = 0.02
+    return c
+
+
+def test_the_scene_economy_cuts_what_no_wave_brings_back_to_a_gauge():
+    c = bump_tank()
+    plan = mpe.plan_economy(c)
+    assert plan["trimmed"] and plan["full_x"] == (0.0, 3.0)
+    cg = 1.5 * math.sqrt(c.g * c.depth)
+    # the right cut: from the bump's nose at t = 0 to it and back to the gauge takes the run
+    assert plan["modelled_x"][1] == pytest.approx(0.5 * (0.5245 + 1.0 + cg * 0.6) + 2 * 3.1 * c.l0, abs=2 * c.l0)
+    assert plan["modelled_x"][0] == pytest.approx(0.4755 - 4 * c.depth, abs=2 * c.l0)  # 4 h behind its tail
+    sim = mpe.Simulation(c)  # built and relaxed, not run
+    assert sim.economy["modelled_x"] == plan["modelled_x"]
+    assert sim.counts["total"] < 0.6 * sim.economy["particles_full"]
+    assert sim.positions[:, 0].max() < plan["modelled_x"][1] + 9 * c.l0  # the cut wall is the last solid
+
+    c.trim = False
+    assert not mpe.plan_economy(c)["trimmed"]
+    c.trim = True
+    c.keep = [0.0, 2.5]  # a range measured besides the gauges is kept
+    assert mpe.plan_economy(c)["modelled_x"][1] > 2.5
+
+
+def test_profiles_measured_by_validation_keep_their_range():
+    from mpe import validation
+    c = bump_tank()
+    c.t_end = 0.02
+    m = validation.simulate(c, times=[0.01], x=np.array([0.2, 2.8]))
+    assert np.all(np.isfinite(m.profiles[0]))  # 2.8 m is beyond the gauges' cut, and still water
+    assert c.keep == []  # the caller's case is left as it was

@@ -173,8 +173,10 @@ def test_the_two_vtks_share_a_process_in_either_order(tmp_path, first):
     assert r.returncode == 0, r.stderr
     version, points = r.stdout.split()
     assert not version.startswith("9.1")  # pyvista's VTK, not the core's
-    assert int(points) == mpe.Simulation(mpe.load_case(  # (no relaxation: the counts are the fill's)
-        str(SOURCE / "cases" / "gaussian_michele_coarse.toml"), ["scene.settle_time=0"])).counts["total"]
+    assert int(points) == mpe.Simulation(mpe.load_case(  # (no relaxation: the counts are the fill's;
+        # the same end time: the scene economy cuts the scene to what the gauges need by then)
+        str(SOURCE / "cases" / "gaussian_michele_coarse.toml"),
+        ["time.end=0.004", "scene.settle_time=0"])).counts["total"]
     assert png_size(tmp_path / "run" / "s.png") == (400, 200)
 
 

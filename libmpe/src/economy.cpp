@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mpe/registry.hpp"
+
 namespace mpe {
 
 namespace {
@@ -46,6 +48,7 @@ Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>
 
   std::vector<Source> sources;
   for (std::size_t b = 0; b < shapes.size(); ++b) {
+    if (!(motions[b]->peak_speed() > 0)) continue;  // a body held still is part of the water at rest
     const BedShape& f = *shapes[b];
     // A deforming bed's tail is below 1e-6 of its peak only far out (4.1
     // sigma for a Gaussian); what it radiates from where it is below 1e-3 of
@@ -111,8 +114,9 @@ Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>
       x0 = std::min({x0, s.lo[k] - near, 0.5 * (s.lo[k] + g_lo - reach) - pad});
       x1 = std::max({x1, s.hi[k] + near, 0.5 * (s.hi[k] + g_hi + reach) + pad});
     }
-  // A cut that saves less than a few spacings is not worth a wall.
-  const bool cut0 = x0 > e.full_x0 + 4 * c.l0, cut1 = x1 < e.full_x1 - 4 * c.l0;
+  // A cut that saves less than 5 % of the water's length is not worth a wall.
+  const double worth = std::max(4 * c.l0, 0.05 * (e.full_x1 - e.full_x0));
+  const bool cut0 = x0 > e.full_x0 + worth, cut1 = x1 < e.full_x1 - worth;
   if (!cut0 && !cut1) {
     e.note = "the gauges' reach by time.end (" + metres(c.t_end) + " s at " + metres(cg) +
              " m/s) covers the whole scene";
@@ -124,6 +128,24 @@ Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>
            metres(e.full_x1) + "] m: beyond it nothing reaches a gauge and returns by time.end (" +
            metres(c.t_end) + " s at " + metres(cg) + " m/s); scene.trim = false builds it whole";
   return e;
+}
+
+Economy plan_economy(const Case& c) {
+  c.validate();
+  PluginContext ctx;
+  ctx.l0 = c.l0, ctx.re = c.re_over_l0 * c.l0, ctx.depth = c.depth, ctx.rho = c.rho, ctx.g = c.g, ctx.nu = c.nu;
+  ctx.gamma = c.gamma, ctx.base_dir = c.base_dir;
+  std::vector<std::shared_ptr<BedShape>> shapes;
+  std::vector<std::shared_ptr<SeabedMotion>> motions;
+  for (const BodySpec& b : c.bodies) {
+    shapes.push_back(b.shape_object ? b.shape_object
+                                    : std::shared_ptr<BedShape>(Registry<BedShape>::instance().create(
+                                          b.shape.type, b.shape.params, ctx)));
+    motions.push_back(b.motion_object ? b.motion_object
+                                      : std::shared_ptr<SeabedMotion>(Registry<SeabedMotion>::instance().create(
+                                            b.motion.type, b.motion.params, ctx)));
+  }
+  return plan_economy(c, shapes, motions);
 }
 
 Case trim_case(const Case& c, double x0, double x1) {

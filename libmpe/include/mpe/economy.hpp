@@ -44,6 +44,10 @@ struct Economy {
 Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>& shapes,
                      const std::vector<std::shared_ptr<SeabedMotion>>& motions);
 
+// The same, with the bodies' plug-ins made from the case (what a Solver of
+// it would model, without building it). Throws CaseError on a bad case.
+Economy plan_economy(const Case& c);
+
 // The case's water and walls cut to x in [x0, x1], each cut side closed by a
 // vertical wall as tall as the scene's tallest wall (at least h over the
 // water's top); its gauges, bodies and everything else unchanged.

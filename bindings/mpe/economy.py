@@ -1,0 +1,139 @@
+"""Scene economy, measured: each case run whole (scene.trim = false) and
+economised (the default), their cost and how far their gauges differ.
+
+  python -m mpe economy [--coarse] [--docs docs] [--threads N]
+
+writes docs/economy.md: per case the particles, particle-steps and wall time
+of both scenes, the modelled x-range, and the largest gauge difference / h
+over the whole run, against the issue's aims (40 % fewer particle-steps on
+the paper's set-ups, every gauge within 0.005 h).
+"""
+from __future__ import annotations
+
+import json
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+
+# The paper's set-ups: Lee's 7.75 m flume over the paper's figure window (T
+# = t sqrt(g/h) up to 100) and Michele's 6 m flume to T = 6.3; the shipped
+# coarse variants for the quick table.
+PAPER = {
+    "lee_fr082": ["time.end=6.386"],
+    "lee_fr089": ["time.end=6.386"],
+    "lee_fr101": ["time.end=6.386"],
+    "gaussian_michele": [],
+    "gaussian_small": [],
+    "demo": [],
+}
+COARSE = {
+    "lee_fr101_coarse": [],
+    "gaussian_michele_coarse": [],
+}
+AIM_SAVED, AIM_GAUGE = 0.40, 0.005
+
+
+@dataclass
+class Row:
+    name: str
+    particles_whole: int
+    particles: int
+    steps: int
+    seconds_whole: float
+    seconds: float
+    modelled: tuple
+    whole: tuple
+    gauge_diff_over_h: float
+    peak_over_h: float
+
+    @property
+    def saved(self) -> float:
+        return 1 - self.particles / self.particles_whole
+
+
+def _run(case):
+    start = _time.perf_counter()
+    sim = _core.Simulation(case)
+    while sim.time < case.t_end - 0.5 * sim.dt:
+        sim.advance(min(case.t_end - sim.time, 0.05))
+    g = sim.gauges
+    return sim, np.asarray(g.eta, float), _time.perf_counter() - start
+
+
+def compare(case, threads=None) -> Row:
+    """Run `case` whole and economised (relaxation included in the times)."""
+    if threads:
+        _core.set_threads(int(threads))
+    trim = case.trim
+    try:
+        case.trim = False
+        whole, eta_whole, t_whole = _run(case)
+        case.trim = True
+        cut, eta_cut, t_cut = _run(case)
+    finally:
+        case.trim = trim
+    if eta_whole.shape != eta_cut.shape:
+        raise RuntimeError(f"{case.name}: the two scenes sampled their gauges differently "
+                           f"({eta_whole.shape} against {eta_cut.shape})")
+    both = ~(np.isnan(eta_whole) | np.isnan(eta_cut))
+    diff = np.abs(eta_whole - eta_cut)[both]
+    e = cut.economy
+    return Row(case.name, whole.counts["total"], cut.counts["total"], cut.steps, t_whole, t_cut,
+               tuple(e["modelled_x"]), tuple(e["full_x"]),
+               float(diff.max() / case.depth) if diff.size else float("nan"),
+               float(np.nanmax(np.abs(eta_whole)) / case.depth))
+
+
+def table(rows) -> str:
+    lines = ["| case | modelled x (m) | of (m) | particles | of | particle-steps saved | wall s | of | "
+             "largest gauge difference / h | largest elevation / h |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r.name} | {r.modelled[0]:.3f} – {r.modelled[1]:.3f} | {r.whole[0]:.3f} – "
+                     f"{r.whole[1]:.3f} | {r.particles:,} | {r.particles_whole:,} | {100 * r.saved:.0f} % | "
+                     f"{r.seconds:.0f} | {r.seconds_whole:.0f} | {r.gauge_diff_over_h:.1e} | {r.peak_over_h:.3f} |")
+    return "\n".join(lines)
+
+
+def run(coarse=False, cases=None, threads=None, docs=None, source=Path(".")) -> list:
+    chosen = COARSE if coarse else PAPER
+    unknown = set(cases or ()) - set(chosen)
+    if unknown:
+        raise ValueError(f"unknown case(s) {sorted(unknown)}: choose from {sorted(chosen)}")
+    rows = []
+    for name, overrides in chosen.items():
+        if cases and name not in cases:
+            continue
+        case = _core.load_case(str(Path(source) / "cases" / f"{name}.toml"), overrides)
+        row = compare(case, threads)
+        print(f"{name}: {row.particles} of {row.particles_whole} particles ({100 * row.saved:.0f} % of the "
+              f"particle-steps saved), {row.seconds:.0f} s against {row.seconds_whole:.0f} s, "
+              f"largest gauge difference {row.gauge_diff_over_h:.1e} h", flush=True)
+        rows.append(row)
+    if docs:
+        write_docs(rows, Path(docs), coarse, threads, Path(source))
+    return rows
+
+
+def write_docs(rows, docs: Path, coarse: bool, threads, source: Path = Path(".")) -> Path:
+    from .studies import _provenance
+
+    docs.mkdir(parents=True, exist_ok=True)
+    level = "coarse" if coarse else "paper"
+    path = docs / f"economy_{level}.md"
+    ok = all(r.gauge_diff_over_h <= AIM_GAUGE for r in rows)
+    text = [f"# Scene economy: the whole scene against the economised one ({level} resolution)", "",
+            f"Written by `python -m mpe economy{' --coarse' if coarse else ''} --docs docs` "
+            f"at {_provenance(source)}, {threads or 'all'} threads. Each case runs twice, with `scene.trim = false` and with "
+            "the default; the wall times include the relaxation before t = 0 (README, \"Scene economy\").",
+            "", table(rows), "",
+            f"Aims: at least {100 * AIM_SAVED:.0f} % fewer particle-steps on the paper's set-ups, every "
+            f"gauge within {AIM_GAUGE} h. Gauges: {'all within' if ok else 'not all within'} {AIM_GAUGE} h.",
+            ""]
+    path.write_text("\n".join(text))
+    (docs / f"economy_{level}.json").write_text(json.dumps([r.__dict__ for r in rows], indent=1))
+    return path
