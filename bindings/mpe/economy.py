@@ -49,6 +49,7 @@ class Row:
     whole: tuple
     gauge_diff_over_h: float
     peak_over_h: float
+    measured_at: str = ""  # commit and date
 
     @property
     def saved(self) -> float:
@@ -61,21 +62,23 @@ def _run(case):
     while sim.time < case.t_end - 0.5 * sim.dt:
         sim.advance(min(case.t_end - sim.time, 0.05))
     g = sim.gauges
-    return sim, np.asarray(g.eta, float), _time.perf_counter() - start
+    return sim, g.elevations, _time.perf_counter() - start
 
 
 def compare(case, threads=None) -> Row:
-    """Run `case` whole and economised (relaxation included in the times)."""
+    """Run `case` whole and economised, each relaxed afresh (not read from
+    the cache: the times are those of a first run, relaxation included)."""
     if threads:
         _core.set_threads(int(threads))
-    trim = case.trim
+    trim, cache = case.trim, case.settle_cache
+    case.settle_cache = False
     try:
         case.trim = False
         whole, eta_whole, t_whole = _run(case)
         case.trim = True
         cut, eta_cut, t_cut = _run(case)
     finally:
-        case.trim = trim
+        case.trim, case.settle_cache = trim, cache
     if eta_whole.shape != eta_cut.shape:
         raise RuntimeError(f"{case.name}: the two scenes sampled their gauges differently "
                            f"({eta_whole.shape} against {eta_cut.shape})")
@@ -100,6 +103,10 @@ def table(rows) -> str:
 
 
 def run(coarse=False, cases=None, threads=None, docs=None, source=Path(".")) -> list:
+    """Compare the chosen cases (all of the level's by default); with docs,
+    rewrite DOCS/economy_<level>.md, keeping the rows of cases not rerun."""
+    from .studies import _provenance
+
     chosen = COARSE if coarse else PAPER
     unknown = set(cases or ()) - set(chosen)
     if unknown:
@@ -110,6 +117,7 @@ def run(coarse=False, cases=None, threads=None, docs=None, source=Path(".")) -> 
             continue
         case = _core.load_case(str(Path(source) / "cases" / f"{name}.toml"), overrides)
         row = compare(case, threads)
+        row.measured_at = _provenance(source)
         print(f"{name}: {row.particles} of {row.particles_whole} particles ({100 * row.saved:.0f} % of the "
               f"particle-steps saved), {row.seconds:.0f} s against {row.seconds_whole:.0f} s, "
               f"largest gauge difference {row.gauge_diff_over_h:.1e} h", flush=True)
@@ -120,20 +128,25 @@ def run(coarse=False, cases=None, threads=None, docs=None, source=Path(".")) -> 
 
 
 def write_docs(rows, docs: Path, coarse: bool, threads, source: Path = Path(".")) -> Path:
-    from .studies import _provenance
-
     docs.mkdir(parents=True, exist_ok=True)
     level = "coarse" if coarse else "paper"
-    path = docs / f"economy_{level}.md"
+    path, record = docs / f"economy_{level}.md", docs / f"economy_{level}.json"
+    done = {r.name for r in rows}
+    kept = [Row(**d) for d in json.loads(record.read_text())] if record.exists() else []
+    order = list(COARSE if coarse else PAPER)
+    rows = sorted([r for r in kept if r.name not in done] + list(rows),
+                  key=lambda r: order.index(r.name) if r.name in order else len(order))
     ok = all(r.gauge_diff_over_h <= AIM_GAUGE for r in rows)
+    stamps = "; ".join(f"{r.name} at {r.measured_at}" for r in rows)
     text = [f"# Scene economy: the whole scene against the economised one ({level} resolution)", "",
             f"Written by `python -m mpe economy{' --coarse' if coarse else ''} --docs docs` "
-            f"at {_provenance(source)}, {threads or 'all'} threads. Each case runs twice, with `scene.trim = false` and with "
-            "the default; the wall times include the relaxation before t = 0 (README, \"Scene economy\").",
+            f"({stamps}; {threads or 'all'} threads). Each case runs twice, with `scene.trim = false` and with "
+            "the default; the wall times are a first run's, the relaxation before t = 0 included (not read "
+            "from the cache), on a shared machine (README, \"Scene economy\").",
             "", table(rows), "",
             f"Aims: at least {100 * AIM_SAVED:.0f} % fewer particle-steps on the paper's set-ups, every "
             f"gauge within {AIM_GAUGE} h. Gauges: {'all within' if ok else 'not all within'} {AIM_GAUGE} h.",
             ""]
     path.write_text("\n".join(text))
-    (docs / f"economy_{level}.json").write_text(json.dumps([r.__dict__ for r in rows], indent=1))
+    record.write_text(json.dumps([r.__dict__ for r in rows], indent=1))
     return path
