@@ -126,7 +126,11 @@ TEST_CASE("the economised scene reaches as far as a wave can go and come back by
   CHECK_THAT(s.note, Catch::Contains("nothing forces the water"));
   // ... but water above the still-water level slumps: that is a source.
   still.fluid.push_back({6.0, 7.0, 0.1, 0.15});
-  CHECK(plan(still).trimmed);
+  const Economy hump = plan(still);
+  CHECK(hump.trimmed);
+  CHECK(hump.signal_speed == Approx(2 * std::sqrt(c.g * 0.15)));  // it spreads as a dam break
+  CHECK(hump.x0 < 6.0 - 4 * c.depth);
+  CHECK(hump.x1 > 7.0 + 4 * c.depth);
 }
 
 TEST_CASE("the cut scene is the whole one's water and walls within the cut, closed by walls", "[economy]") {

@@ -82,6 +82,7 @@ Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>
       if (inside(r, x, y)) return true;
     return false;
   };
+  const std::size_t bodies = sources.size();
   for (const Rect& r : c.fluid) {
     if (std::abs(r.y1 - c.depth) > tol) {
       sources.push_back({std::vector<double>(K + 1, r.x0), std::vector<double>(K + 1, r.x1)});
@@ -96,7 +97,9 @@ Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>
   }
   if (sources.empty()) return e.note = "nothing forces the water: the whole scene", e;
 
-  e.signal_speed = 1.5 * std::sqrt(c.g * (top - std::min(bottom, 0.0)));
+  // Water that slumps spreads as a dam break, whose front (Ritter's) runs
+  // at 2 sqrt(g H): faster than any wave a body makes.
+  e.signal_speed = (sources.size() > bodies ? 2.0 : 1.5) * std::sqrt(c.g * (top - std::min(bottom, 0.0)));
   const double cg = e.signal_speed;
   // The gauges read the water within a few spacings, and a wall reaches r_e
   // into it: the cut keeps 2 r_e more. Around a source the flow that does

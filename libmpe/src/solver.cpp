@@ -67,7 +67,10 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
                       fmt(economy_.x1) + "] m: run the case again from the start (or with scene.trim = false)");
     economy_.trimmed = !whole;
     economy_.x0 = from->modelled_x0, economy_.x1 = from->modelled_x1;
-    if (whole) economy_.note = "resumed as its checkpoint was built: the whole scene";
+    economy_.note = whole ? "resumed as its checkpoint was built: the whole scene"
+                          : "resumed as its checkpoint was built: modelled x in [" + fmt(economy_.x0) + ", " +
+                                fmt(economy_.x1) + "] m of [" + fmt(economy_.full_x0) + ", " +
+                                fmt(economy_.full_x1) + "] m";
   }
   check_scene();
   double v_c = std::sqrt(c.g * c.depth);

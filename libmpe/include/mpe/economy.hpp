@@ -14,10 +14,11 @@
 //
 // with c_g = 1.5 sqrt(g H), H the deepest water: a solitary wave at the
 // breaking limit a = 0.78 H travels at 1.33 sqrt(g H), and 1.5 leaves 12 %
-// over it. The cut also stays 4 h from every source (the flow that does not
-// propagate decays over a few depths) and 2 r_e beyond every gauge. Each
-// side is cut independently, and a side is left whole when the cut saves
-// nothing (the scene's own wall is within the reach).
+// over it; 2 sqrt(g H) where water slumps (a dam break's front). The cut
+// also stays 4 h from every source (the flow that does not propagate
+// decays over a few depths) and 2 r_e beyond every gauge. Each side is cut
+// independently, and a side is left whole when the cut saves less than 5 %
+// of the water's length (or the scene's own wall is within the reach).
 #include <memory>
 #include <string>
 #include <vector>
