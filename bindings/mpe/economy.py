@@ -67,7 +67,9 @@ def _run(case):
 
 def compare(case, threads=None) -> Row:
     """Run `case` whole and economised, each relaxed afresh (not read from
-    the cache: the times are those of a first run, relaxation included)."""
+    the cache: the times are those of a first run, relaxation included).
+    The whole one runs first and pays the fill's surface calibration, which
+    the process then keeps for the other."""
     if threads:
         _core.set_threads(int(threads))
     trim, cache = case.trim, case.settle_cache
@@ -116,8 +118,9 @@ def run(coarse=False, cases=None, threads=None, docs=None, source=Path(".")) -> 
         if cases and name not in cases:
             continue
         case = _core.load_case(str(Path(source) / "cases" / f"{name}.toml"), overrides)
+        stamp = _provenance(source)  # before the run: the tree may change while it runs
         row = compare(case, threads)
-        row.measured_at = _provenance(source)
+        row.measured_at = stamp
         print(f"{name}: {row.particles} of {row.particles_whole} particles ({100 * row.saved:.0f} % of the "
               f"particle-steps saved), {row.seconds:.0f} s against {row.seconds_whole:.0f} s, "
               f"largest gauge difference {row.gauge_diff_over_h:.1e} h", flush=True)
@@ -142,7 +145,8 @@ def write_docs(rows, docs: Path, coarse: bool, threads, source: Path = Path(".")
             f"Written by `python -m mpe economy{' --coarse' if coarse else ''} --docs docs` "
             f"({stamps}; {threads or 'all'} threads). Each case runs twice, with `scene.trim = false` and with "
             "the default; the wall times are a first run's, the relaxation before t = 0 included (not read "
-            "from the cache), on a shared machine (README, \"Scene economy\").",
+            "from the cache), on a shared machine; the whole scene runs first and pays the fill's surface "
+            "calibration, which the process keeps for the other (README, \"Scene economy\").",
             "", table(rows), "",
             f"Aims: at least {100 * AIM_SAVED:.0f} % fewer particle-steps on the paper's set-ups, every "
             f"gauge within {AIM_GAUGE} h. Gauges: {'all within' if ok else 'not all within'} {AIM_GAUGE} h.",
