@@ -50,6 +50,8 @@ class Row:
     gauge_diff_over_h: float
     peak_over_h: float
     measured_at: str = ""  # commit and date
+    worst_gauge: str = ""   # where and when the gauges differ most
+    worst_time: float = float("nan")  # s
 
     @property
     def saved(self) -> float:
@@ -61,8 +63,7 @@ def _run(case):
     sim = _core.Simulation(case)
     while sim.time < case.t_end - 0.5 * sim.dt:
         sim.advance(min(case.t_end - sim.time, 0.05))
-    g = sim.gauges
-    return sim, g.elevations, _time.perf_counter() - start
+    return sim, sim.gauges, _time.perf_counter() - start
 
 
 def compare(case, threads=None) -> Row:
@@ -76,31 +77,34 @@ def compare(case, threads=None) -> Row:
     case.settle_cache = False
     try:
         case.trim = False
-        whole, eta_whole, t_whole = _run(case)
+        whole, g_whole, t_whole = _run(case)
         case.trim = True
-        cut, eta_cut, t_cut = _run(case)
+        cut, g_cut, t_cut = _run(case)
     finally:
         case.trim, case.settle_cache = trim, cache
+    eta_whole, eta_cut = g_whole.elevations, g_cut.elevations
     if eta_whole.shape != eta_cut.shape:
         raise RuntimeError(f"{case.name}: the two scenes sampled their gauges differently "
                            f"({eta_whole.shape} against {eta_cut.shape})")
-    both = ~(np.isnan(eta_whole) | np.isnan(eta_cut))
-    diff = np.abs(eta_whole - eta_cut)[both]
+    diff = np.where(np.isnan(eta_whole) | np.isnan(eta_cut), -1.0, np.abs(eta_whole - eta_cut))
+    k, g = np.unravel_index(np.argmax(diff), diff.shape)
     e = cut.economy
     return Row(case.name, whole.counts["total"], cut.counts["total"], cut.steps, t_whole, t_cut,
                tuple(e["modelled_x"]), tuple(e["full_x"]),
-               float(diff.max() / case.depth) if diff.size else float("nan"),
-               float(np.nanmax(np.abs(eta_whole)) / case.depth))
+               float(diff[k, g] / case.depth) if diff[k, g] >= 0 else float("nan"),
+               float(np.nanmax(np.abs(eta_whole)) / case.depth),
+               worst_gauge=g_whole.names[g], worst_time=float(g_whole.t[k]))
 
 
 def table(rows) -> str:
     lines = ["| case | modelled x (m) | of (m) | particles | of | particle-steps saved | wall s | of | "
-             "largest gauge difference / h | largest elevation / h |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "largest gauge difference / h | where, when | largest elevation / h |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r.name} | {r.modelled[0]:.3f} – {r.modelled[1]:.3f} | {r.whole[0]:.3f} – "
                      f"{r.whole[1]:.3f} | {r.particles:,} | {r.particles_whole:,} | {100 * r.saved:.0f} % | "
-                     f"{r.seconds:.0f} | {r.seconds_whole:.0f} | {r.gauge_diff_over_h:.1e} | {r.peak_over_h:.3f} |")
+                     f"{r.seconds:.0f} | {r.seconds_whole:.0f} | {r.gauge_diff_over_h:.1e} | "
+                     f"{r.worst_gauge or '?'}, {r.worst_time:.3f} s | {r.peak_over_h:.3f} |")
     return "\n".join(lines)
 
 

@@ -26,6 +26,7 @@ def test_compare_runs_both_scenes_and_the_docs_keep_other_rows(tmp_path):
     assert row.whole == (0.0, 3.0) and 0 < row.modelled[0] < row.modelled[1] < 3.0
     assert row.peak_over_h > 0.02  # the bump's wave reaches the gauge (measured 0.052 h)
     assert row.gauge_diff_over_h < 0.005  # measured 4.1e-4 h
+    assert row.worst_gauge == "g" and 0 < row.worst_time <= c.t_end + 1e-9
     row.measured_at = "test"
     old = economy.Row(**{**row.__dict__, "name": "lee_fr101", "measured_at": "before"})
     economy.write_docs([old], tmp_path, coarse=False, threads=1)
