@@ -94,8 +94,10 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
   boundary_ = Registry<Boundary>::instance().create(c.boundary.type, c.boundary.params, context_);
   detector_ = Registry<FreeSurfaceDetector>::instance().create(c.free_surface.type,
                                                                 c.free_surface.params, context_);
-  for (const auto& s : c.stabilisers)
-    stabilisers_.push_back(Registry<Stabiliser>::instance().create(s.type, s.params, context_));
+  for (const auto& s : c.stabilisers) {
+    auto made = Registry<Stabiliser>::instance().create(s.type, s.params, context_);
+    if (!made->inert()) stabilisers_.push_back(std::move(made));
+  }
   lattice_ = lattice_constants(*kernel_, c.l0, packing_from_name(c.lattice));
   kernel_->tabulate();
   radius_ = context_.re + c.skin_over_l0 * c.l0;

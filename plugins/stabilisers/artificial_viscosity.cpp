@@ -32,6 +32,7 @@ class ArtificialViscosity final : public Stabiliser {
     pairs_.with[static_cast<int>(Kind::msd)] = walls == Walls::noslip;
   }
 
+  bool inert() const override { return pairs_.coefficient == 0; }
   bool uses_velocity_gradient() const override { return reconstruct_; }
   // Without the reconstruction it reads only r and v: the solver's viscosity pass adds it.
   std::optional<PairViscosity> pair_viscosity() const override {

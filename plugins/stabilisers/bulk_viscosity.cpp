@@ -18,6 +18,7 @@ namespace {
 class BulkViscosity final : public Stabiliser {
  public:
   BulkViscosity(double zeta, double rho) : zeta_(zeta), rho_(rho) {}
+  bool inert() const override { return zeta_ == 0; }
 
   void add_pressure(const Configuration& conf, std::span<const Vec2> v,
                     std::span<double> pressure) const override {

@@ -34,6 +34,7 @@ class FilteredViscosity final : public Stabiliser {
   FilteredViscosity(double nu, bool reconstruct, bool noslip, double interior)
       : nu_(nu), reconstruct_(reconstruct), noslip_(noslip), interior_(interior) {}
 
+  bool inert() const override { return nu_ == 0; }
   bool uses_velocity_gradient() const override { return reconstruct_; }
 
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,

@@ -16,6 +16,7 @@ class Shifting final : public Stabiliser {
  public:
   Shifting(double coefficient, double max_shift, double surface_ratio)
       : coefficient_(coefficient), max_shift_(max_shift), surface_ratio_(surface_ratio) {}
+  bool inert() const override { return coefficient_ == 0 || max_shift_ == 0; }
 
   bool shifts() const override { return true; }
   void shift(const Configuration& conf, std::span<const Vec2>, std::span<const std::uint8_t> surface,

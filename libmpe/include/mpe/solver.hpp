@@ -70,6 +70,8 @@ class Solver {
   const Lattice& lattice() const { return lattice_; }
   const PluginContext& context() const { return context_; }
   const Kernel& kernel() const { return *kernel_; }
+  // The stabilisers that act: one of zero strength is left out (Stabiliser::inert).
+  std::size_t stabiliser_count() const { return stabilisers_.size(); }
   ParticleCounts counts() const;
   // Scene economy: what was modelled of the case's scene (settings() is the
   // case as built, cut where economy().trimmed), and the whole scene's

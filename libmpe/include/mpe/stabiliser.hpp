@@ -31,6 +31,9 @@ class Stabiliser {
  public:
   static constexpr const char* concept_name = "stabiliser";
   virtual ~Stabiliser() = default;
+  // True when its strength is zero, so that it changes nothing: the solver
+  // then leaves it out, and no pass is spent on it.
+  virtual bool inert() const { return false; }
   // Predictor (step 1 of method.md §7), at r^k: add an acceleration (m/s^2)
   // to accel[i] for fluid particles. velocity holds v^k (walls: prescribed).
   virtual void add_acceleration(const Configuration&, std::span<const Vec2> /*velocity*/,
