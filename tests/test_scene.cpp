@@ -15,13 +15,12 @@ using namespace mpe;
 using test::add_bump;
 using test::tank;
 
-TEST_CASE("EOS wall particles have full support on the initial lattice", "[scene]") {
+TEST_CASE("wall particles have full support on the initial lattice", "[scene]") {
   for (const char* lattice : {"staggered", "square", "hexagonal"})
   for (double re : {3.1, 4.0}) {
     // Water of whole rows (hexagonal rows are 0.93 l0 apart: 22 of them), so
     // that the fill does not stretch them to fit the depth.
     Case c = tank(re, lattice);
-    c.boundary = {"wall_particles", Params("boundary")};  // they read their own number density
     if (std::string(lattice) == "hexagonal") {
       c.depth = 22 * 0.002 * std::sqrt(std::sqrt(3.0) / 2);
       c.fluid[0].y1 = c.depth;
@@ -48,38 +47,6 @@ TEST_CASE("EOS wall particles have full support on the initial lattice", "[scene
         rows.insert(std::lround(p.position[i].y() / dy - 0.5));
     const std::string name = lattice;
     CHECK(rows.size() == (re == 3.1 ? 2u : 3u) + (name != "square" ? 1u : 0u) + (name == "hexagonal" ? 1u : 0u));
-  }
-}
-
-// The default walls take the fluid's pressure (extrapolated) and never read
-// their own number density: they are built only as deep as the fluid's
-// support reaches, r_e below their surface. The fluid sees the same
-// neighbours as with the full walls, so its number density is the same bit
-// for bit, and so is a run (cases/*.toml run so give the same gauges).
-TEST_CASE("default walls are as deep as the fluid's support reaches, and the fluid sees no difference", "[scene]") {
-  for (const char* lattice : {"staggered", "square", "hexagonal"})
-  for (double re : {3.1, 4.0}) {
-    INFO(lattice << ", r_e = " << re << " l0");
-    Case c = tank(re, lattice);
-    Case full = c;
-    full.boundary = {"extrapolated", Params("boundary").set("dummy_layers", std::ceil(re - 0.1) - 1)};
-    Solver s(c), f(full);
-    const auto fluid_n = [](const Solver& solver) {
-      std::vector<double> n;
-      for (std::size_t i = 0; i < solver.particles().size(); ++i)
-        if (solver.particles().kind[i] == Kind::fluid) n.push_back(solver.particles().number_density[i]);
-      return n;
-    };
-    CHECK(fluid_n(s) == fluid_n(f));
-    CHECK(s.counts().fluid == f.counts().fluid);
-    CHECK(s.counts().dummy < f.counts().dummy);
-    // The bed's rows under the water: (k - 1/2) dy < r_e.
-    const double dy = s.lattice().dy;
-    std::set<long> rows;
-    for (std::size_t i = 0; i < s.particles().size(); ++i)
-      if (s.particles().kind[i] != Kind::fluid && std::abs(s.particles().position[i].x() - 0.05) < 0.02)
-        rows.insert(std::lround(-s.particles().position[i].y() / dy - 0.5));
-    CHECK(rows.size() == static_cast<std::size_t>(std::ceil(re * c.l0 / dy + 0.5) - 1));
   }
 }
 

@@ -103,33 +103,11 @@ void Solver::check_scene() const {
 void Solver::build_scene() {
   const double l0 = case_.l0, dx = lattice_.dx, dy = lattice_.dy;
   const int pressure_layers = boundary_->pressure_layers();
-  // A deforming bed's particles move with u f'(s) vertically: a steep flank
-  // would make them jump, and a vertical one is no deformation at all.
-  auto steepest = [](const BedShape& f) {
-    const double w = f.extent();
-    double slope = 0;
-    for (int k = 0; k < 4000; ++k) {
-      const double s = -w + 2 * w * k / 4000.0, ds = w / 4000.0;
-      slope = std::max(slope, std::abs(f.surface(s + ds) - f.surface(s)) / ds);
-    }
-    return slope;
-  };
-  int layers;
-  if (boundary_->fluid_support_only()) {
-    // The rows the fluid's support reaches from the wall's surface: row k,
-    // (k - 1/2) dy deep, while that is less than r_e. A deforming bed's rows
-    // are stacked vertically, closer to its sloping surface by sqrt(1 + f'^2).
-    double stretch = 1;
-    for (std::size_t b = 0; b < shapes_.size(); ++b)
-      if (case_.bodies[b].mode == "deforming") stretch = std::max(stretch, std::hypot(1.0, steepest(*shapes_[b])));
-    layers = std::max(pressure_layers, static_cast<int>(std::ceil(context_.re * stretch / dy + 0.5)) - 1);
-  } else {
-    // The boundary counts its layers in l0; rows closer than l0 (hexagonal)
-    // need as many more as fill r_e, and shifted rows reach half a spacing
-    // less far out: one more keeps every wall particle's support full.
-    layers = pressure_layers + boundary_->dummy_layers() + (lattice_.shifted() ? 1 : 0) +
-             static_cast<int>(std::ceil(context_.re / dy - 0.1) - std::ceil(context_.re / l0 - 0.1));
-  }
+  // The boundary counts its layers in l0; rows closer than l0 (hexagonal)
+  // need as many more as fill r_e, and shifted rows reach half a spacing
+  // less far out: one more keeps every wall particle's support full.
+  const int layers = pressure_layers + boundary_->dummy_layers() + (lattice_.shifted() ? 1 : 0) +
+                     static_cast<int>(std::ceil(context_.re / dy - 0.1) - std::ceil(context_.re / l0 - 0.1));
   // Lattice nodes at ((i + 1/2) dx, (j + 1/2) dy); a rectangle holds the nodes
   // whose centre lies strictly inside it, from node lo(x0) to node hi(x1).
   // On a shifted packing the particles of odd rows are then placed dx/2
@@ -203,7 +181,13 @@ void Solver::build_scene() {
     const std::string ctx = "body." + std::to_string(b);
     const BedShape& f = *shapes_[b];
     const double xc = case_.bodies[b].x_center, w = f.extent();
-    const double slope = steepest(f);
+    // The bed's particles move with u f'(s) vertically: a steep flank would
+    // make them jump, and a vertical one is no deformation at all.
+    double slope = 0;
+    for (int k = 0; k < 4000; ++k) {
+      const double s = -w + 2 * w * k / 4000.0, ds = w / 4000.0;
+      slope = std::max(slope, std::abs(f.surface(s + ds) - f.surface(s)) / ds);
+    }
     if (!(slope <= 1.0))
       throw CaseError("'" + ctx + ".mode' = \"deforming\" needs a bed shape with slopes up to 1; '" +
                       case_.bodies[b].shape.type + "' reaches " + to_string(Params::Value(slope)) +

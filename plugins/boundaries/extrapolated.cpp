@@ -16,9 +16,6 @@ class Extrapolated final : public Boundary {
   explicit Extrapolated(WallLayers l) : layers_(l) {}
   int pressure_layers() const override { return layers_.pressure; }
   int dummy_layers() const override { return layers_.dummy; }
-  // The walls' pressure is the fluid's, extrapolated: their own number
-  // density is never read, so they need no support of their own.
-  bool fluid_support_only() const override { return !layers_.dummy_given; }
 
   void wall_pressure(const Configuration& c, const Vec2& gravity, double rho,
                      std::span<double> pressure) const override {
@@ -50,7 +47,7 @@ class Extrapolated final : public Boundary {
 }  // namespace mpe
 
 MPE_PLUGIN(Boundary, extrapolated, "wall layers with pressure extrapolated from the fluid",
-           MPE_WALL_LAYER_DOCS("as deep as the fluid's support reaches (the walls' own is not read)"),
+           MPE_WALL_LAYER_DOCS,
            [](const mpe::Params& p, const mpe::PluginContext& c) {
              return std::make_unique<mpe::Extrapolated>(mpe::WallLayers::from(p, c));
            })

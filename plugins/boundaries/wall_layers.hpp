@@ -10,7 +10,6 @@ namespace mpe {
 struct WallLayers {
   int pressure = 2;
   int dummy = 2;
-  bool dummy_given = false;  // dummy_layers set by the case
   // Dummy rows: every row within r_e of the deepest pressure layer, except one
   // at the very edge of the support (a row at 3 l0 for r_e = 3.1 l0 adds 1.5e-5 n0).
   static WallLayers from(const Params& p, const PluginContext& c) {
@@ -18,13 +17,12 @@ struct WallLayers {
     l.pressure = static_cast<int>(p.number("pressure_layers", 2, 2, 6));
     const int rows = static_cast<int>(std::ceil(c.re / c.l0 - 0.1)) - 1;
     l.dummy = static_cast<int>(p.number("dummy_layers", rows, 1, 8));
-    l.dummy_given = p.has("dummy_layers");
     return l;
   }
 };
 
-#define MPE_WALL_LAYER_DOCS(dummy_default)                                                    \
+#define MPE_WALL_LAYER_DOCS                                                                   \
   {{"pressure_layers", "2", "pressure-carrying wall layers (2..6)"},                          \
-   {"dummy_layers", "from r_e", "dummy layers behind them (1..8); default: " dummy_default}}
+   {"dummy_layers", "from r_e", "dummy layers behind them (1..8); default: full support"}}
 
 }  // namespace mpe

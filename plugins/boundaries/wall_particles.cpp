@@ -25,7 +25,7 @@ class WallParticles final : public Boundary {
 }  // namespace mpe
 
 MPE_PLUGIN(Boundary, wall_particles, "wall layers with EOS pressure plus dummy layers",
-           MPE_WALL_LAYER_DOCS("every wall particle's full support"),
+           MPE_WALL_LAYER_DOCS,
            [](const mpe::Params& p, const mpe::PluginContext& c) {
              return std::make_unique<mpe::WallParticles>(mpe::WallLayers::from(p, c));
            })

@@ -15,10 +15,6 @@ class Boundary {
   virtual int pressure_layers() const = 0;
   // Dummy layers behind them, so that every wall particle has full support.
   virtual int dummy_layers() const = 0;
-  // True when no wall particle's own number density is read (its pressure
-  // comes from the fluid): walls are then built only as deep as the fluid's
-  // support reaches from their surface, and dummy_layers() is not used.
-  virtual bool fluid_support_only() const { return false; }
   // Called after the EOS and the surface test have set p for fluid and wall
   // particles; may replace the pressure of wall and msd particles.
   // gravity is the acceleration vector (m/s^2), rho the density.
