@@ -361,17 +361,7 @@ void Solver::viscosity_pass() {
     }
     const double xi = r[i].x(), yi = r[i].y(), ui = v[i].x(), wi = v[i].y();
     double sx = 0, sy = 0, px = 0, py = 0;
-    // The velocity gradient's sums (VelocityGradientSum, for the
-    // stabilisers, over fluid pairs) as scalars of this loop: the struct's
-    // were kept in memory, loaded and stored at every pair.
-    double gxx = 0, gxy = 0, gyx = 0, gyy = 0, dxx = 0, dxy = 0, dyy = 0;
-    int fluid_pairs = 0;
-    auto add_gradient = [&](double x, double y, double w_r2, double du, double dw) {
-      const double ex = w_r2 * x, ey = w_r2 * y;
-      gxx += du * ex, gxy += du * ey, gyx += dw * ex, gyy += dw * ey;
-      dxx += ex * x, dxy += ex * y, dyy += ey * y;
-      ++fluid_pairs;
-    };
+    VelocityGradientSum grad;  // for the stabilisers, over fluid pairs
     for (int j : cut_to_support(particles_.position, i)) {
       const double x = r[j].x() - xi, y = r[j].y() - yi, du = v[j].x() - ui, dw = v[j].y() - wi;
       const double d2 = x * x + y * y, w = w2(d2);
@@ -379,13 +369,13 @@ void Solver::viscosity_pass() {
       if constexpr (Gradient && Fused) {
         // One division for both: 1 / (r^2 (r^2 + eps)), and 1 / r^2 from it.
         const double inv = 1.0 / (d2 * (d2 + pv.eps)), inv_d2 = (d2 + pv.eps) * inv;
-        if (kind[j] == Kind::fluid) add_gradient(x, y, w * inv_d2, du, dw);
+        if (kind[j] == Kind::fluid) grad.add_scaled(Vec2(x, y), w * inv_d2, Vec2(du, dw));
         if (pv.with[static_cast<int>(kind[j])]) {
           const double f = pv.factor(du * x + dw * y, w * inv);
           px += f * x, py += f * y;
         }
       } else if constexpr (Gradient) {
-        if (kind[j] == Kind::fluid) add_gradient(x, y, w / d2, du, dw);
+        if (kind[j] == Kind::fluid) grad.add(Vec2(x, y), d2, w, Vec2(du, dw));
       } else if constexpr (Fused) {
         if (pv.with[static_cast<int>(kind[j])]) {
           const double f = pv.factor(du * x + dw * y, w / (d2 * (d2 + pv.eps)));
@@ -394,8 +384,7 @@ void Solver::viscosity_pass() {
       }
     }
     accel[i] = Vec2(nu_lap * sx + pv_scale * px, nu_lap * sy + gy + pv_scale * py);
-    if (Gradient)
-      velocity_gradient[i] = VelocityGradientSum{gxx, gxy, gyx, gyy, dxx, dxy, dyy, fluid_pairs}.gradient(lattice_.n0);
+    if (Gradient) velocity_gradient[i] = grad.gradient(lattice_.n0);
   }
 }
 

@@ -39,19 +39,6 @@ class FilteredViscosity final : public Stabiliser {
 
   void add_acceleration(const Configuration& conf, std::span<const Vec2> v,
                         std::span<Vec2> accel) const override {
-    if (reconstruct_) {
-      if (noslip_) pass<true, true>(conf, v, accel);
-      else pass<true, false>(conf, v, accel);
-    } else {
-      if (noslip_) pass<false, true>(conf, v, accel);
-      else pass<false, false>(conf, v, accel);
-    }
-  }
-
- private:
-  // The options as template arguments: no test of them at every pair.
-  template <bool Reconstruct, bool Noslip>
-  void pass(const Configuration& conf, std::span<const Vec2> v, std::span<Vec2> accel) const {
     const long n = static_cast<long>(conf.position.size());
     const double re2 = conf.kernel.re() * conf.kernel.re(), n0 = conf.lattice.n0;
     // Raw pointers and scalar sums, as in pressure_gradient (operators.hpp).
@@ -61,7 +48,7 @@ class FilteredViscosity final : public Stabiliser {
     const double* const nd = conf.number_density.data();
     const bool interior = interior_ > 0;  // off by default: the pair loop then never reads nd
     const double n_min = interior_ * conf.lattice.n0;
-    const Mat2* const grad = Reconstruct ? fluid_velocity_gradients(conf, v, grad_).data() : nullptr;
+    const Mat2* const grad = reconstruct_ ? fluid_velocity_gradients(conf, v, grad_).data() : nullptr;
     Vec2* const out = accel.data();
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
     const Kernel::Table table = conf.kernel.table();
@@ -70,21 +57,19 @@ class FilteredViscosity final : public Stabiliser {
       if (kind[i] != Kind::fluid) continue;
       if (interior && nd[i] < n_min) continue;
       const double xi = r[i].x(), yi = r[i].y(), ui = vp[i].x(), wi = vp[i].y();
-      // G_i r_ji / 2 is taken per pair from these: the matrix's entries halved once.
-      const double a00 = Reconstruct ? 0.5 * grad[i](0, 0) : 0, a01 = Reconstruct ? 0.5 * grad[i](0, 1) : 0;
-      const double a10 = Reconstruct ? 0.5 * grad[i](1, 0) : 0, a11 = Reconstruct ? 0.5 * grad[i](1, 1) : 0;
       double sx = 0, sy = 0;
       for (int j : conf.neighbours.of(i)) {
         const bool fluid = kind[j] == Kind::fluid;
-        if (!Noslip && !fluid) continue;
+        if (!fluid && !noslip_) continue;
         if (interior && fluid && nd[j] < n_min) continue;
         const double x = r[j].x() - xi, y = r[j].y() - yi, d2 = x * x + y * y;
         if (!(d2 < re2)) continue;
         double du = vp[j].x() - ui, dw = vp[j].y() - wi;
-        if (Reconstruct && fluid) {  // minus (G_i + G_j) r_ji / 2
+        if (fluid && reconstruct_) {  // minus (G_i + G_j) r_ji / 2
+          const Mat2& a = grad[i];
           const Mat2& b = grad[j];
-          du -= (a00 + 0.5 * b(0, 0)) * x + (a01 + 0.5 * b(0, 1)) * y;
-          dw -= (a10 + 0.5 * b(1, 0)) * x + (a11 + 0.5 * b(1, 1)) * y;
+          du -= 0.5 * ((a(0, 0) + b(0, 0)) * x + (a(0, 1) + b(0, 1)) * y);
+          dw -= 0.5 * ((a(1, 0) + b(1, 0)) * x + (a(1, 1) + b(1, 1)) * y);
         }
         const double w = table.w ? table(d2) : conf.kernel.w2(d2);
         sx += du * w, sy += dw * w;
@@ -93,6 +78,7 @@ class FilteredViscosity final : public Stabiliser {
     }
   }
 
+ private:
   double nu_;
   bool reconstruct_;
   bool noslip_;
