@@ -78,6 +78,12 @@ def _studies(args) -> int:
     level = "coarse" if args.coarse else "full"
     if args.lee:
         studies.LEE_FR = args.lee
+    if args.set:
+        # A change to every study: its figures are not the default's.
+        if args.docs or not args.out:
+            raise ValueError("--set: give --out for these runs and no --docs (docs/validation.md "
+                             "holds the defaults' figures)")
+        studies.OVERRIDES = list(args.set)
     out = Path(args.out) if args.out else Path("out") / f"studies_{level}"
     source = Path(args.source).resolve()
     # Study 6's per-variant records are the data behind its table: kept with the docs.
@@ -177,6 +183,9 @@ def main(argv=None) -> int:
     s.add_argument("--reuse", action="store_true",
                    help="keep the metrics of runs already in --out for the same case and l0 (study 6: "
                         "the variants already recorded under DOCS/validation/)")
+    s.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a key in every case of every study (repeatable), a controlled run of "
+                        "the set; needs --out, refuses --docs")
     s.set_defaults(func=_studies)
 
     w = sub.add_parser("sweep", help="run a grid of cases as Dask tasks, one CSV of their metrics and cost")

@@ -84,8 +84,14 @@ SMALL_COARSE_T = [1.05, 4.2]
 MICHELE_TARGET = 0.003
 
 
+# One change applied to every case of every study, after the study's own
+# overrides (`python -m mpe studies --set KEY=VALUE`): the controlled run of
+# the whole set, e.g. another time scheme. Empty for the documented studies.
+OVERRIDES: list = []
+
+
 def _case(source, name, overrides):
-    return _core.load_case(str(source / "cases" / f"{name}.toml"), list(overrides))
+    return _core.load_case(str(source / "cases" / f"{name}.toml"), list(overrides) + OVERRIDES)
 
 
 def _validate(case, out_dir, reuse, **kw):
@@ -593,7 +599,7 @@ def study_cases(source, out, level, threads=None, progress=None, reuse=False):
         if reuse and saved.exists():
             r = json.loads(saved.read_text())
         else:
-            r = run_to_end(_core.load_case(str(f)), threads=threads)
+            r = run_to_end(_core.load_case(str(f), list(OVERRIDES)), threads=threads)
             saved.parent.mkdir(parents=True, exist_ok=True)
             saved.write_text(json.dumps(r, indent=1))
         results[f.stem] = r
@@ -629,9 +635,9 @@ def study_long_waves(source, out, level, threads=None, progress=None, reuse=Fals
         if key in runs:
             continue
         if kind == "seiche":
-            runs[key] = waves.seiche_period(h, h / n, overrides=over, threads=threads)
+            runs[key] = waves.seiche_period(h, h / n, overrides=over + OVERRIDES, threads=threads)
         else:
-            runs[key] = waves.solitary_wave_run(h, h / n, 0.5 * h, overrides=over, threads=threads)
+            runs[key] = waves.solitary_wave_run(h, h / n, 0.5 * h, overrides=over + OVERRIDES, threads=threads)
         saved.parent.mkdir(parents=True, exist_ok=True)
         saved.write_text(json.dumps(runs, indent=1))
     seiche_rows = [[key.split(": ", 1)[1], f"{r['kh']:.3f}", f"{100 * r['error']:+.2f} %",

@@ -188,6 +188,19 @@ def test_validate_command_refuses_a_case_it_cannot_compare(tmp_path):
     assert not (tmp_path / "v").exists()  # nothing half-written
 
 
+def test_studies_with_a_change_apply_it_to_every_case_and_keep_it_out_of_the_docs(tmp_path, monkeypatch):
+    monkeypatch.setattr(studies, "OVERRIDES", ["time.courant=0.5", 'time.scheme="symplectic"'])
+    # after the study's own overrides, so that it reaches every run
+    c = studies._case(SOURCE, "lee_fr101", studies.LEE_CUT["coarse"])
+    assert (c.courant, c.scheme, c.l0) == (0.5, "symplectic", 0.004)
+    for extra in ([], ["--docs", str(tmp_path / "docs")]):
+        r = subprocess.run([sys.executable, "-m", "mpe", "studies", "--only", "long_waves", "--set",
+                            "time.courant=0.5", *extra], capture_output=True, text=True, timeout=60,
+                           cwd=tmp_path)
+        assert r.returncode == 2 and "--set: give --out" in r.stderr, r.stderr
+    assert not any(tmp_path.iterdir())  # nothing run, nothing written
+
+
 def test_stabilisers_side_by_side(out):
     # Study 6 at the coarse level: the default and the former default
     # (artificial viscosity 0.1 alone, minimum-pressure weight 1) on still

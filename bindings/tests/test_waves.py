@@ -47,16 +47,27 @@ def test_the_seiche_runs_at_the_speed_of_linear_theory():
 
 def test_the_predictor_corrector_step_damps_a_wave_at_first_order_in_dt_and_the_symplectic_one_does_not():
     # The pressure at r* (method.md §7) makes the step damp an oscillation at
-    # the rate omega^2 dt / 2: for this seiche (k h = 1, h/10, 3 periods,
-    # 1.4 s) about 5 % more of its amplitude at Courant 0.6 than at 0.3.
-    # Measured: 0.0773 and 0.0724 h (-6 %). The symplectic step (pressure at
-    # r^k) has no such term: 0.0767 and 0.0842 h, the rise at 0.6 not yet
-    # understood (docs/validation_findings.md). Bounds halfway to the measured.
+    # the rate omega^2 dt / 2; the symplectic step (pressure at r^k) has no
+    # such term. A seiche small enough to be linear (k h = 1, 0.02 h, h/10,
+    # 3 periods): measured, the symplectic amplitude at Courant 0.6 is its
+    # amplitude at 0.3 to 1e-4, and the predictor-corrector's falls below it
+    # by the factor exp(-omega^2 dt t / 2) at t = 3 periods (0.9535 and 0.9087
+    # measured, 0.9518 and 0.9060 predicted with linear theory's omega; the
+    # mode runs 8 % faster than that here, which would move the prediction's
+    # exponent by 17 %). At 0.1 h the wave is not linear (the mode 4 carries
+    # a fifth of mode 1) and the symplectic amplitude then changes by 6 %
+    # between Courant 0.30 and 0.32: that, not a rise with dt, is what the
+    # earlier version of this test read at 0.6 (docs/validation_findings.md).
+    om, c = waves.linear_omega(1 / H, H), 5 * math.sqrt(9.81 * H)
     amp = {}
     for scheme in ("predictor_corrector", "symplectic"):
         for courant in (0.3, 0.6):
             amp[scheme, courant] = waves.seiche_period(
-                H, H / 10, length=math.pi * H, periods=3,
+                H, H / 10, length=math.pi * H, amplitude=0.02, periods=3,
                 overrides=[f"time.courant={courant}", f'time.scheme="{scheme}"'])["amplitude_end"]
-    assert amp["predictor_corrector", 0.6] < 0.97 * amp["predictor_corrector", 0.3]
-    assert amp["symplectic", 0.6] > 1.05 * amp["predictor_corrector", 0.6]
+    assert amp["symplectic", 0.6] == pytest.approx(amp["symplectic", 0.3], rel=0.005)
+    exponent = {k: -math.log(amp["predictor_corrector", k] / amp["symplectic", k]) for k in (0.3, 0.6)}
+    assert exponent[0.6] / exponent[0.3] == pytest.approx(2, abs=0.2)  # first order in dt
+    for courant, e in exponent.items():
+        dt = courant * (H / 10) / c
+        assert e == pytest.approx(om ** 2 * dt * 3 * (2 * math.pi / om) / 2, rel=0.25)
