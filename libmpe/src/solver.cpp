@@ -195,7 +195,7 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
   neighbours_.capacity = 0;                     // and its lists' capacity (grown as needed)
   r_star_ = r_next_ = particles_.position;
   update_neighbours(particles_.position);
-  if (!from) pressure_at_predicted(false, false);
+  if (!from) pressure_at_predicted(false);
 }
 
 Checkpoint Solver::checkpoint() const {
@@ -296,11 +296,9 @@ void Solver::step() {
   lap(phases_.neighbours);
   predictor();                  // 1-2: v*, r* (r^k in the symplectic scheme)
   lap(phases_.viscosity);
-  // Lists valid at r* (rebuilt if the skin is used up). The symplectic r* is
-  // r^k: the lists hold, and the predictor's fluid rows of near_ are cut there.
-  if (!symplectic_) update_neighbours(r_star_);
+  update_neighbours(r_star_);   // lists valid at r* (rebuilt if the skin is used up)
   lap(phases_.neighbours);
-  pressure_at_predicted(true, symplectic_);  // 3: n*, EOS, surface test, wall pressure
+  pressure_at_predicted(true);  // 3: n*, EOS, surface test, wall pressure
   lap(phases_.density_surface);
   corrector();                  // 4-5: v^{k+1}, r^{k+1}
   lap(phases_.pressure_gradient);
@@ -390,9 +388,8 @@ void Solver::viscosity_pass() {
   }
 }
 
-// 3. n* at r*, p from the EOS, then the surface test sets p = 0. fluid_cut:
-// the fluid rows of near_ are already cut at r* (the symplectic step's r^k).
-void Solver::pressure_at_predicted(bool evolve, bool fluid_cut) {
+// 3. n* at r*, p from the EOS, then the surface test sets p = 0.
+void Solver::pressure_at_predicted(bool evolve) {
   const long n = static_cast<long>(particles_.size());
   const double c = context_.sound_speed;
   const Kernel& kernel = *kernel_;
@@ -411,8 +408,7 @@ void Solver::pressure_at_predicted(bool evolve, bool fluid_cut) {
     if (particles_.kind[i] == Kind::dummy) near_.count[i] = 0;
     else {
       const double xi = rs[i].x(), yi = rs[i].y();
-      const bool cut = fluid_cut && particles_.kind[i] == Kind::fluid;
-      for (int j : cut ? near_.of(static_cast<std::size_t>(i)) : cut_to_support(r_star_, i)) {
+      for (int j : cut_to_support(r_star_, i)) {
         const double x = rs[j].x() - xi, y = rs[j].y() - yi, d2 = x * x + y * y;
         sum += volume[j] * w2(d2);
         d2_min = std::min(d2_min, d2);

@@ -148,7 +148,7 @@ class Solver {
   void predictor();
   template <bool Gradient, bool Fused>
   void viscosity_pass();
-  void pressure_at_predicted(bool evolve, bool fluid_cut);
+  void pressure_at_predicted(bool evolve);
   void corrector();
 
   Case case_;
