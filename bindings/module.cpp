@@ -325,12 +325,13 @@ PYBIND11_MODULE(_core, m) {
              const Health& h = s.monitor.check(s.solver, true);
              py::dict d;
              d["kinetic_energy"] = h.kinetic_energy, d["potential_energy"] = h.potential_energy;
+             d["internal_energy"] = h.internal_energy;
              d["volume"] = h.volume, d["max_compression"] = h.max_compression;
              d["min_pair_distance"] = h.min_pair_distance, d["max_speed"] = h.max_speed;
              d["outside"] = h.outside, d["non_finite"] = h.non_finite, d["surface"] = h.surface;
              return d;
            }, "The stability monitor's figures for the present state, as diagnostics.csv records them: "
-              "energies (J/m), volume (m^2), worst n/n0 - 1, closest pair / l0, largest speed (m/s), "
+              "energies (J/m: kinetic, potential, internal = the EOS's elastic), volume (m^2), worst n/n0 - 1, closest pair / l0, largest speed (m/s), "
               "counts of fluid particles outside the domain, non-finite, on the free surface.")
       .def_property_readonly("time", [](const Simulation& s) { return s.solver.time(); })
       .def_property_readonly("steps", [](const Simulation& s) { return s.solver.steps(); })

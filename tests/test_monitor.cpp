@@ -4,6 +4,8 @@
 
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -55,7 +57,7 @@ TEST_CASE("diagnostics.csv follows a quiet tank: energies, volume and the monito
   RunOptions o;
   o.out_dir = out;
   run_case(c, o);
-  CHECK(read(out / "diagnostics.csv").rfind("t,kinetic_energy,potential_energy,volume,max_compression,"
+  CHECK(read(out / "diagnostics.csv").rfind("t,kinetic_energy,potential_energy,internal_energy,volume,max_compression,"
                                             "min_pair_distance,max_speed,outside,free_surface\n", 0) == 0);
   const auto rows = csv_rows(out / "diagnostics.csv");
   REQUIRE(rows.size() == 5);  // t = 0 and each frame
@@ -66,17 +68,45 @@ TEST_CASE("diagnostics.csv follows a quiet tank: energies, volume and the monito
   // closest pairs a third closer than l0.
   const double volume = 0.1 * 0.04;
   for (const auto& r : rows) {
-    REQUIRE(r.size() == 9);
-    CHECK(r[3] == Approx(volume).epsilon(0.05));
-    CHECK(r[2] / (1000 * 9.81 * r[3]) == Approx(0.02).epsilon(0.05));  // PE / (rho g V) = centroid height
-    CHECK(r[4] > 0.0);          // the bed's compression
-    CHECK(r[4] < 0.1);
-    CHECK(r[5] > 0.5);          // the closest pair
-    CHECK(r[5] < 1.01);
-    CHECK(r[7] == 0);           // nothing outside
-    CHECK(r[8] >= 50);          // the surface row (0.1 m / l0 = 50 particles)
+    REQUIRE(r.size() == 10);
+    CHECK(r[4] == Approx(volume).epsilon(0.05));
+    CHECK(r[2] / (1000 * 9.81 * r[4]) == Approx(0.02).epsilon(0.05));  // PE / (rho g V) = centroid height
+    CHECK(r[3] >= 0.0);         // the EOS's elastic energy
+    CHECK(r[5] > 0.0);          // the bed's compression
+    CHECK(r[5] < 0.1);
+    CHECK(r[6] > 0.5);          // the closest pair
+    CHECK(r[6] < 1.01);
+    CHECK(r[8] == 0);           // nothing outside
+    CHECK(r[9] >= 50);          // the surface row (0.1 m / l0 = 50 particles)
   }
   CHECK(rows.front()[1] == 0.0);  // at rest at t = 0
+}
+
+TEST_CASE("the energies close: a column dropped from the uncompressed lattice stores its fall as elastic energy",
+          "[monitor]") {
+  // Released from the lattice, the column falls under its weight onto its
+  // own stiffness and rings: the potential energy it loses is the kinetic
+  // energy plus the elastic energy the EOS stores (at most compression all
+  // of it, at k_c = 5 about 4 % of rho g h^2 L). Measured: within 5 % of the
+  // peak loss over the first swing (the stabilisers take some); a missing
+  // or halved internal energy misses by 50 % at the turn.
+  omp_set_num_threads(1);
+  Case c = test::tank();
+  Solver s(c);
+  Monitor m(s, c.monitor);
+  const double pe0 = m.check(s, true).potential_energy;
+  double peak = 0, worst = 0, internal_at_peak = 0;
+  while (s.time() < 0.025) {
+    s.step();
+    const Health& h = m.check(s, true);
+    const double fall = pe0 - h.potential_energy;
+    worst = std::max(worst, std::abs(h.kinetic_energy + h.internal_energy - fall));
+    if (fall > peak) peak = fall, internal_at_peak = h.internal_energy;
+  }
+  INFO("peak fall " << peak << " J/m, worst imbalance " << worst << ", elastic at the turn " << internal_at_peak);
+  CHECK(peak > 0.02);  // 0.03 J/m: it did fall
+  CHECK(worst < 0.1 * peak);
+  CHECK(internal_at_peak > 0.9 * peak);
 }
 
 TEST_CASE("a run that passes a monitor limit stops naming it, and its series ends at the last good step",
@@ -134,7 +164,7 @@ TEST_CASE("a diagnostics row holds the worst of every check since the row before
   Solver s(c);
   Monitor m(s, c.monitor);
   m.check(s, true);
-  const double calm = *m.row()[4];  // min_pair_distance, l0
+  const double calm = *m.row()[5];  // min_pair_distance, l0
   std::vector<Vec2> r, v;
   for (std::size_t i = 0; i < s.particles().size(); ++i)
     if (s.particles().kind[i] == Kind::fluid) r.push_back(s.particles().position[i]), v.emplace_back(0.0, 0.0);
@@ -148,10 +178,10 @@ TEST_CASE("a diagnostics row holds the worst of every check since the row before
   m.check(s, true);
   CHECK(m.check(s, true).min_pair_distance > 0.9);
   const auto spike = m.row();
-  CHECK(*spike[4] < 0.35);
-  CHECK(*spike[4] < calm);
+  CHECK(*spike[5] < 0.35);
+  CHECK(*spike[5] < calm);
   m.check(s, true);
-  CHECK(*m.row()[4] > 0.9);  // the next row starts afresh
+  CHECK(*m.row()[5] > 0.9);  // the next row starts afresh
 }
 
 TEST_CASE("monitor limits out of range are refused before anything runs", "[monitor]") {

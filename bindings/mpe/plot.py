@@ -95,7 +95,7 @@ def gauges(source, path=None, *, depth=None, g=None, names=None, size=(1000, Non
 
 # diagnostics.csv's columns: (panel title, how to draw each column's series)
 _DIAGNOSTICS = [
-    ("energy (J/m): kinetic, potential − its start", None),
+    ("energy (J/m): kinetic, potential and total − their start, elastic", None),
     ("volume / its start − 1", "volume"),
     ("max n/n0 − 1", "max_compression"),
     ("closest pair / l0", "min_pair_distance"),
@@ -118,6 +118,9 @@ def diagnostics(run_dir, path=None, *, size=(1000, 900)):
     t = d["t"]
     axes[0].plot(t, d["kinetic_energy"], label="kinetic")
     axes[0].plot(t, d["potential_energy"] - d["potential_energy"][0], label="potential − start")
+    axes[0].plot(t, d["internal_energy"], label="elastic (EOS)")
+    total = d["kinetic_energy"] + d["potential_energy"] + d["internal_energy"]
+    axes[0].plot(t, total - total[0], "k--", label="total − start")
     axes[0].legend(fontsize=8)
     axes[1].plot(t, d["volume"] / d["volume"][0] - 1.0)
     for ax, (title, column) in zip(axes[2:5], _DIAGNOSTICS[2:5]):

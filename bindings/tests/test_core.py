@@ -101,6 +101,11 @@ def test_scripted_steps_are_watched_by_the_stability_monitor():
     assert math.isclose(h["volume"], 0.3 * 0.04, rel_tol=0.02)
     assert 0 < h["max_compression"] < 0.1 and 0.5 < h["min_pair_distance"] < 1.01
     assert 0 < h["surface"] < sim.counts["fluid"]
+    # Its elastic energy: that of a hydrostatic column, rho g^2 h^3 L / (6 c^2),
+    # less what the rows beside the bed and walls store (their n, and so p,
+    # read low next to the unpacked wall lattice: 0.79 of it here, at l0 = h/10).
+    column = 1000 * 9.81 ** 2 * 0.04 ** 3 * 0.3 / (6 * sim.sound_speed ** 2)
+    assert 0.6 * column < h["internal_energy"] < 1.05 * column
     # A limit the state already breaks (the bed rows sit ~4 % above n0 at k_c = 5):
     # the next step raises, naming the cause, as a run stops with exit 1.
     c.monitor_max_compression = 0.001

@@ -67,6 +67,7 @@ const Health& Monitor::check(const Solver& s, bool totals) {
     const double mass = c.rho * p.volume[i];
     h.kinetic_energy += 0.5 * mass * v.squaredNorm();
     h.potential_energy += mass * c.g * r.y();
+    h.internal_energy += mass * tait_internal_energy(p.pressure[i], c.rho, sound, c.gamma);
     h.volume += mass / density_from_pressure(p.pressure[i], c.rho, sound, c.gamma);
   }
   h.max_compression = h.compression_at >= 0 ? worst_compression : 0.0;
@@ -109,14 +110,14 @@ std::optional<std::string> Monitor::failure(const Solver& s) const {
 
 const std::vector<std::string>& Monitor::columns() {
   static const std::vector<std::string> names{
-      "kinetic_energy", "potential_energy", "volume", "max_compression", "min_pair_distance", "max_speed",
+      "kinetic_energy", "potential_energy", "internal_energy", "volume", "max_compression", "min_pair_distance", "max_speed",
       "outside", "free_surface"};
   return names;
 }
 
 std::vector<std::optional<double>> Monitor::row() {
   const Health& w = fresh_ ? h_ : worst_;
-  std::vector<std::optional<double>> r{h_.kinetic_energy, h_.potential_energy, h_.volume, w.max_compression,
+  std::vector<std::optional<double>> r{h_.kinetic_energy, h_.potential_energy, h_.internal_energy, h_.volume, w.max_compression,
                                        w.min_pair_distance, w.max_speed, static_cast<double>(w.outside),
                                        static_cast<double>(h_.surface)};
   fresh_ = true;

@@ -28,6 +28,7 @@ struct Health {
   // With check(s, true) only:
   double kinetic_energy = 0;    // J per m of width: sum 1/2 rho V v^2, fluid
   double potential_energy = 0;  // J/m: sum rho V g y, fluid
+  double internal_energy = 0;   // J/m: sum rho V e(p), fluid, the EOS's elastic energy (operators.hpp)
   double volume = 0;            // m^2: sum V rho / rho(p), fluid (rho(p) from the EOS)
   double max_compression = 0;   // n / n0 - 1, fluid
   double min_pair_distance = 0; // closest pair at the step's r* / l0
