@@ -29,19 +29,22 @@ using namespace mpe;
 namespace {
 
 // cases/dam_break.toml through its impact, with the library's default
-// boundary (the case's own, wall_particles, holds more: the test below).
+// boundary and stabilisers (the case's own, wall_particles and shifting
+// added, hold more: the tests below).
 Case dam_break() {
   Case c = load_case(MPE_SOURCE_DIR "/cases/dam_break.toml");
   c.boundary = {"extrapolated", Params("boundary")};
+  c.stabilisers = Case{}.stabilisers;
   c.t_end = 0.3;
   return c;
 }
 
-// The default without its wall stop (its last stabiliser: a fluid particle
-// closer than l0/2 to a solid one loses the velocity that closes the pair).
+// Without the default's wall stop (a fluid particle closer than l0/2 to a
+// solid one loses the velocity that closes the pair).
 Case without_wall_stop(Case c) {
-  REQUIRE(c.stabilisers.back().type == "pair_repulsion");
-  c.stabilisers.pop_back();
+  const auto n = c.stabilisers.size();
+  std::erase_if(c.stabilisers, [](const PluginSpec& s) { return s.type == "pair_repulsion"; });
+  REQUIRE(c.stabilisers.size() == n - 1);
   return c;
 }
 
@@ -252,31 +255,77 @@ TEST_CASE("a block with vertical edges at Fr = 0.7: stable, the flow separates b
   CHECK(std::abs(ahead) * H / U < 0.1 * wake * H / U);
 }
 
-TEST_CASE("a particle thrown alone at a wall is held there: the dam break to its end with the default walls",
-          "[stability]") {
-  // At the impact one particle is thrown up the far wall at 4.8 m/s and
-  // flies alone across the tank. It carries no pressure, so the extrapolated
-  // wall it meets carries none either: without the default's wall stop it
-  // passes through the left wall at 0.90 s (measured); with it the run holds
-  // to 1 s. The plain gradient, which held to 0.3 s with the wall stop
-  // (above), flings a particle over the 1 m wall at 0.62 s (measured).
+TEST_CASE("a particle thrown alone at a wall: the dam break to its end with the default walls", "[stability]") {
+  // With the library's stabilisers the impact throws one particle up the far
+  // wall at 4.4 m/s, over the walls' 1 m tops (to 1.175 m), and it flies
+  // alone across the tank. It carries no pressure, so the extrapolated wall
+  // it meets carries none either: without the wall stop it passes through
+  // the left wall at 0.90 s (measured). With the stop the run reaches 1 s,
+  // but only because the particle comes down on the left wall's top, inside
+  // the monitor's box (printed, not asserted); the plain gradient, which
+  // held to 0.3 s with the wall stop (above), flings a particle out at 0.62 s.
+  // The case's shifting takes out the energy the corrected gradient makes
+  // (the next test): the jet's tip stays below the walls' tops (0.97 m), and
+  // the run holds to 1 s (measured without the wall stop too, its closest
+  // pair 0.026 l0: not asserted, that near the monitor's 0.02).
   omp_set_num_threads(1);
   Case c = dam_break();
   c.t_end = 1.0;
-  Case plain = c;
+  Case plain = c, shipped = load_case(MPE_SOURCE_DIR "/cases/dam_break.toml");
   plain.min_pressure_weight = 0;
-  const Outcome def = run(c), bare = run(without_wall_stop(c)), plain_gradient = run(plain);
+  shipped.boundary = c.boundary;
+  REQUIRE(shipped.t_end == 1.0);
+  const Outcome def = run(c), bare = run(without_wall_stop(c)), plain_gradient = run(plain),
+                with_shifting = run(shipped);
   for (const auto& [name, o] : {std::pair{"default", def}, std::pair{"without the wall stop", bare},
-                                std::pair{"plain p_j - p_i", plain_gradient}})
+                                std::pair{"plain p_j - p_i", plain_gradient},
+                                std::pair{"the case's stabilisers (shifting added)", with_shifting}})
     std::printf("dam break to 1 s, extrapolated walls, %s: to %.3f s, worst n/n0 - 1 %.3f, closest pair %.3f l0%s\n",
                 name, o.time, o.max_compression, o.min_pair_distance, o.failure ? (", " + *o.failure).c_str() : "");
-  INFO("default: " << def.failure.value_or("survived"));
-  CHECK_FALSE(def.failure);
+  INFO("with shifting: " << with_shifting.failure.value_or("survived"));
+  CHECK_FALSE(with_shifting.failure);
   REQUIRE(bare.failure);
   CHECK_THAT(*bare.failure, Catch::Contains("left the domain"));
   CHECK(bare.time > 0.5);  // well after the impact: the lone particle's flight
   REQUIRE(plain_gradient.failure);
   CHECK(plain_gradient.time > 0.3);
+}
+
+TEST_CASE("the dam break's energy can only fall before the impact: with the case's shifting it does",
+          "[stability]") {
+  // Released at rest, the column's kinetic + potential + elastic energy
+  // can only fall (viscosity) until the front strikes the far wall at about
+  // 0.2 s. With the library's stabilisers it rises, 8.9 % by 0.2 s with the
+  // case's walls (measured; 11.2 % with the extrapolated ones): the
+  // corrected gradient on the arrangement the spreading stretches, as mean
+  // flow, whatever the spacing or the step (docs/validation_findings.md).
+  // With the case's shifting: at most 0.2 % above the start, 0.955 of it at
+  // 0.2 s. The bounds: the case at most 1 % above its start, the default
+  // at least 5 %.
+  omp_set_num_threads(1);
+  const Case shipped = load_case(MPE_SOURCE_DIR "/cases/dam_break.toml");
+  Case library = shipped;
+  library.stabilisers = Case{}.stabilisers;
+  auto highest = [](Case c) {
+    c.t_end = 0.2;
+    Solver s(c);
+    Monitor m(s, c.monitor);
+    auto energy = [&] {
+      const Health& h = m.check(s, true);
+      return h.kinetic_energy + h.potential_energy + h.internal_energy;
+    };
+    const double e0 = energy();
+    double top = e0;
+    run_watched(s, m, c, 20, [&] { top = std::max(top, energy()); });
+    return std::pair{top / e0, energy() / e0};
+  };
+  const auto [case_top, case_end] = highest(shipped);
+  const auto [default_top, default_end] = highest(library);
+  std::printf("dam break to 0.2 s: energy at most %.4f, at the end %.4f of its start with the case's stabilisers; "
+              "%.4f, %.4f with the library's\n", case_top, case_end, default_top, default_end);
+  CHECK(case_top < 1.01);
+  CHECK(case_end < 1.0);
+  CHECK(default_end > 1.05);
 }
 
 TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kept within 0.5 %", "[stability]") {
@@ -293,7 +342,7 @@ TEST_CASE("the dam break of cases/dam_break.toml runs to its end, its volume kep
               [&] { worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1)); });
   worst_change = std::max(worst_change, std::abs(m.check(s, true).volume / volume0 - 1));
   std::printf("dam break to 1 s: volume within %.3f %% (sampled every 200 steps)\n", 100 * worst_change);
-  CHECK(worst_change < 0.005);  // 0.385 % measured
+  CHECK(worst_change < 0.005);  // 0.380 % measured (0.385 % before the case took shifting)
 }
 
 TEST_CASE("a large-amplitude oscillating MSD runs two periods, its volume kept within 0.5 %", "[stability]") {
