@@ -331,7 +331,8 @@ PYBIND11_MODULE(_core, m) {
              d["outside"] = h.outside, d["non_finite"] = h.non_finite, d["surface"] = h.surface;
              return d;
            }, "The stability monitor's figures for the present state, as diagnostics.csv records them: "
-              "energies (J/m: kinetic, potential, internal = the EOS's elastic), volume (m^2), worst n/n0 - 1, closest pair / l0, largest speed (m/s), "
+              "energies (J/m: kinetic, potential, internal = the EOS's elastic), volume (m^2), "
+              "worst n/n0 - 1, closest pair / l0, largest speed (m/s), "
               "counts of fluid particles outside the domain, non-finite, on the free surface.")
       .def_property_readonly("time", [](const Simulation& s) { return s.solver.time(); })
       .def_property_readonly("steps", [](const Simulation& s) { return s.solver.steps(); })

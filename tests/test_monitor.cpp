@@ -57,8 +57,9 @@ TEST_CASE("diagnostics.csv follows a quiet tank: energies, volume and the monito
   RunOptions o;
   o.out_dir = out;
   run_case(c, o);
-  CHECK(read(out / "diagnostics.csv").rfind("t,kinetic_energy,potential_energy,internal_energy,volume,max_compression,"
-                                            "min_pair_distance,max_speed,outside,free_surface\n", 0) == 0);
+  CHECK(read(out / "diagnostics.csv").rfind("t,kinetic_energy,potential_energy,internal_energy,volume,"
+                                            "max_compression,min_pair_distance,max_speed,outside,free_surface\n",
+                                            0) == 0);
   const auto rows = csv_rows(out / "diagnostics.csv");
   REQUIRE(rows.size() == 5);  // t = 0 and each frame
   // The tank holds 0.1 m x 0.04 m of water. Started from the uncompressed
@@ -86,10 +87,10 @@ TEST_CASE("the energies close: a column dropped from the uncompressed lattice st
           "[monitor]") {
   // Released from the lattice, the column falls under its weight onto its
   // own stiffness and rings: the potential energy it loses is the kinetic
-  // energy plus the elastic energy the EOS stores (at most compression all
-  // of it, at k_c = 5 about 4 % of rho g h^2 L). Measured: within 5 % of the
-  // peak loss over the first swing (the stabilisers take some); a missing
-  // or halved internal energy misses by 50 % at the turn.
+  // energy plus the elastic energy the EOS stores, all of it elastic at the
+  // deepest compression (0.03 J/m at k_c = 5). Measured: within 5 % of that
+  // over the first swing (the stabilisers take some); a missing or halved
+  // internal energy misses by 50 % at the turn.
   omp_set_num_threads(1);
   Case c = test::tank();
   Solver s(c);

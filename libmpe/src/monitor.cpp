@@ -110,16 +110,16 @@ std::optional<std::string> Monitor::failure(const Solver& s) const {
 
 const std::vector<std::string>& Monitor::columns() {
   static const std::vector<std::string> names{
-      "kinetic_energy", "potential_energy", "internal_energy", "volume", "max_compression", "min_pair_distance", "max_speed",
-      "outside", "free_surface"};
+      "kinetic_energy", "potential_energy", "internal_energy", "volume", "max_compression",
+      "min_pair_distance", "max_speed", "outside", "free_surface"};
   return names;
 }
 
 std::vector<std::optional<double>> Monitor::row() {
   const Health& w = fresh_ ? h_ : worst_;
-  std::vector<std::optional<double>> r{h_.kinetic_energy, h_.potential_energy, h_.internal_energy, h_.volume, w.max_compression,
-                                       w.min_pair_distance, w.max_speed, static_cast<double>(w.outside),
-                                       static_cast<double>(h_.surface)};
+  std::vector<std::optional<double>> r{h_.kinetic_energy, h_.potential_energy, h_.internal_energy,
+                                       h_.volume, w.max_compression, w.min_pair_distance, w.max_speed,
+                                       static_cast<double>(w.outside), static_cast<double>(h_.surface)};
   fresh_ = true;
   return r;
 }
