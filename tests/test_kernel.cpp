@@ -446,3 +446,44 @@ TEST_CASE("the filtered viscosity's interior switch leaves one-sided supports al
   CHECK(total > 1e-6);                // it still acts where the support is whole
   CHECK(sum.norm() < 1e-12 * v.size());  // pair terms stay antisymmetric: momentum
 }
+
+TEST_CASE("shifting with a stretch threshold leaves an even arrangement alone and shifts a stretched one",
+          "[stabiliser]") {
+  // A patch whose columns close up to the right (a concentration gradient
+  // that shifting acts on), once with square cells and once stretched 1.5
+  // : 1/1.5 at the same area. With `stretch` = 1.2 (D's eigenvalue ratio where
+  // shifting starts, full at 1.4) the centre particle is not shifted in the
+  // first and shifted as by plain shifting in the second.
+  auto centre_shift = [](double sx, double sy, double stretch) {
+    const int nx = 11, ny = 11;
+    std::vector<Vec2> r;
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < ny; ++j) r.emplace_back(sx * (i - 0.01 * i * i), sy * j);
+    std::vector<Kind> kind(r.size(), Kind::fluid);
+    std::vector<double> n(r.size(), 0.0);
+    std::vector<std::uint8_t> surface(r.size(), 0);
+    auto kernel = make_kernel("third_order", 3.1);
+    const Lattice lattice = lattice_constants(*kernel, 1.0);
+    PluginContext c;
+    NeighbourList nb;
+    Registry<NeighbourSearch>::instance().create("kdtree", Params("neighbours"), c)->build(r, 3.1, nb);
+    const Configuration conf{r, kind, n, nb, *kernel, lattice};
+    Params p("stabiliser");
+    p.set("coefficient", 0.01);
+    if (stretch > 0) p.set("stretch", stretch);
+    auto shifting = Registry<Stabiliser>::instance().create("shifting", p, c);
+    std::vector<Vec2> v(r.size(), Vec2::Zero()), dr(r.size(), Vec2::Zero());
+    shifting->shift(conf, v, surface, 1e-4, dr);
+    return dr[static_cast<std::size_t>(5 * ny + 5)];
+  };
+  const Vec2 even = centre_shift(1.0, 1.0, 0.0), stretched = centre_shift(1.5, 1 / 1.5, 0.0);
+  REQUIRE(even.norm() > 1e-5);  // the gradient is there to act on
+  REQUIRE(stretched.norm() > 1e-5);
+  CHECK(centre_shift(1.0, 1.0, 1.2).norm() == 0.0);
+  CHECK((centre_shift(1.5, 1 / 1.5, 1.2) - stretched).norm() < 1e-12);
+  PluginContext c;
+  Params bad("stabiliser.3");
+  bad.set("stretch", 0.8);
+  REQUIRE_THROWS_WITH(Registry<Stabiliser>::instance().create("shifting", bad, c),
+                      Catch::Contains("stabiliser.3.stretch") && Catch::Contains("(1, 10]"));
+}
