@@ -299,7 +299,7 @@ TEST_CASE("the dam break's energy can only fall before the impact: with the case
   // case's walls (measured; 11.2 % with the extrapolated ones): the
   // corrected gradient on the arrangement the spreading stretches, as mean
   // flow, whatever the spacing or the step (docs/validation_findings.md).
-  // With the case's shifting: at most 0.2 % above the start, 0.955 of it at
+  // With the case's shifting: at most 0.08 % above the start, 0.955 of it at
   // 0.2 s. The bounds: the case at most 1 % above its start, the default
   // at least 5 %.
   omp_set_num_threads(1);
