@@ -67,8 +67,9 @@ const Health& Monitor::check(const Solver& s, bool totals) {
     const double mass = c.rho * p.volume[i];
     h.kinetic_energy += 0.5 * mass * v.squaredNorm();
     h.potential_energy += mass * c.g * r.y();
-    h.internal_energy += mass * tait_internal_energy(p.pressure[i], c.rho, sound, c.gamma);
-    h.volume += mass / density_from_pressure(p.pressure[i], c.rho, sound, c.gamma);
+    const double density = density_from_pressure(p.pressure[i], c.rho, sound, c.gamma);
+    h.internal_energy += mass * tait_internal_energy(density / c.rho, sound, c.gamma);
+    h.volume += mass / density;
   }
   h.max_compression = h.compression_at >= 0 ? worst_compression : 0.0;
   h.min_pair_distance = h.pair_at >= 0 ? std::sqrt(closest) / c.l0 : 0.0;

@@ -46,15 +46,15 @@ inline double density_from_pressure(double p, double rho, double c, double gamma
   return p > 0 ? rho * root(1.0 + gamma * p / (rho * c * c), gamma) : rho;
 }
 
-// Elastic energy per unit mass (J/kg) that the Tait EOS stores at pressure
-// p: e = int p / rho^2 d rho from rho0 to rho(p), (B / rho0) [x^(gamma-1) /
-// (gamma-1) + 1/x - gamma/(gamma-1)] with x = rho(p) / rho0 and B = rho0
-// c^2 / gamma; p^2 / (2 rho0^2 c^2) for small p, 0 where p = 0. The weakly
-// compressible water's third energy beside the kinetic and the potential:
-// a hydrostatic column of depth h stores rho g^2 h^3 / (6 c^2) per m^2 of bed.
-inline double tait_internal_energy(double p, double rho, double c, double gamma) {
-  if (!(p > 0)) return 0.0;
-  const double x = density_from_pressure(p, rho, c, gamma) / rho;
+// Elastic energy per unit mass (J/kg) that the Tait EOS stores at density
+// ratio x = rho / rho0 (from density_from_pressure): e = int p / rho^2 d rho
+// from rho0, (B / rho0) [x^(gamma-1) / (gamma-1) + 1/x - gamma/(gamma-1)]
+// with B = rho0 c^2 / gamma; p^2 / (2 rho0^2 c^2) for small p, 0 at x = 1.
+// The weakly compressible water's third energy beside the kinetic and the
+// potential: a hydrostatic column of depth h stores rho g^2 h^3 / (6 c^2)
+// per m^2 of bed.
+inline double tait_internal_energy(double x, double c, double gamma) {
+  if (!(x > 1)) return 0.0;
   return c * c / gamma * (power(x, gamma - 1.0) / (gamma - 1.0) + 1.0 / x - gamma / (gamma - 1.0));
 }
 
