@@ -40,4 +40,9 @@ if(MPE_BUILD_TESTS)
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -k stabilisers ${tests}/test_validation.py)
   set_tests_properties(pytest pytest_validation pytest_stabilisers PROPERTIES TIMEOUT 1800
     ENVIRONMENT "PYTHONPATH=${MPE_PYTHON_DIR};OMP_NUM_THREADS=1;MPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # Seconds measured (2 jobs on 2 cores): ctest -j starts the costliest first
+  # when it has no timings of its own yet (a fresh build).
+  set_tests_properties(pytest_validation PROPERTIES COST 440)
+  set_tests_properties(pytest PROPERTIES COST 160)
+  set_tests_properties(pytest_stabilisers PROPERTIES COST 120)
 endif()

@@ -35,6 +35,8 @@ if(MPE_BUILD_PYTHON)
   add_test(NAME pip_install_readme_example
     COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pip_install.py ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/pip_install)
-  set_tests_properties(pip_install_readme_example PROPERTIES TIMEOUT 900
+  # COST: a fresh build has no timings of its own, and ctest -j starts the
+  # costliest first, so that this one does not run alone at the end.
+  set_tests_properties(pip_install_readme_example PROPERTIES TIMEOUT 900 COST 180
     ENVIRONMENT "OMP_NUM_THREADS=1;CMAKE_BUILD_PARALLEL_LEVEL=2")
 endif()
