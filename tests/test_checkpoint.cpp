@@ -225,15 +225,17 @@ TEST_CASE("run_case resumed gives the gauges and the final state of the whole ru
   CHECK(read(whole / "gauges.csv") == read(parts / "gauges.csv"));  // nothing lost
 }
 
-TEST_CASE("mpe run stopped by SIGTERM leaves a run that reads back and resumes", "[cli][checkpoint]") {
-  const fs::path out = fs::temp_directory_path() / "mpe_test_sigterm";
+TEST_CASE("mpe run stopped by SIGTERM or SIGINT leaves a run that reads back and resumes", "[cli][checkpoint]") {
+  const int signal = GENERATE(SIGTERM, SIGINT);
+  INFO("signal " << signal);
+  const fs::path out = fs::temp_directory_path() / ("mpe_test_signal_" + std::to_string(signal));
   fs::remove_all(out);
   const pid_t pid = spawn_mpe(demo_args(out, "1.0"));
   REQUIRE(wait_for(out / "particles_000002.vtp", pid));
-  kill(pid, SIGTERM);
+  kill(pid, signal);
   const int status = wait_status(pid);
   REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == 143);
+  CHECK(WEXITSTATUS(status) == 128 + signal);  // 143 for SIGTERM, 130 for SIGINT
   CHECK(read(out / "run.json").find("\"stopped\": true") != std::string::npos);
   const Checkpoint k = read_checkpoint(out / "checkpoint.bin");
   CHECK(k.time > 0.002);
