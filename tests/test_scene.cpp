@@ -6,7 +6,16 @@
 #include <set>
 #include <string>
 
+#include <omp.h>
+
+#include <memory>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "mpe/boundary.hpp"
 #include "mpe/case.hpp"
+#include "mpe/registry.hpp"
 #include "mpe/solver.hpp"
 #include "scenes.hpp"
 
@@ -19,8 +28,11 @@ TEST_CASE("wall particles have full support on the initial lattice", "[scene]") 
   for (const char* lattice : {"staggered", "square", "hexagonal"})
   for (double re : {3.1, 4.0}) {
     // Water of whole rows (hexagonal rows are 0.93 l0 apart: 22 of them), so
-    // that the fill does not stretch them to fit the depth.
+    // that the fill does not stretch them to fit the depth. The boundary
+    // that reads the walls' own number densities (the default's bed is
+    // thinner: the test below).
     Case c = tank(re, lattice);
+    c.boundary = {"wall_particles", Params("boundary")};
     if (std::string(lattice) == "hexagonal") {
       c.depth = 22 * 0.002 * std::sqrt(std::sqrt(3.0) / 2);
       c.fluid[0].y1 = c.depth;
@@ -47,6 +59,101 @@ TEST_CASE("wall particles have full support on the initial lattice", "[scene]") 
         rows.insert(std::lround(p.position[i].y() / dy - 0.5));
     const std::string name = lattice;
     CHECK(rows.size() == (re == 3.1 ? 2u : 3u) + (name != "square" ? 1u : 0u) + (name == "hexagonal" ? 1u : 0u));
+  }
+}
+
+namespace {
+
+// The default boundary with the bed built whole, as a boundary that reads
+// the walls' number densities has it.
+class WholeBed final : public Boundary {
+ public:
+  explicit WholeBed(std::unique_ptr<Boundary> b) : b_(std::move(b)) {}
+  int pressure_layers() const override { return b_->pressure_layers(); }
+  int dummy_layers() const override { return b_->dummy_layers(); }
+  bool reads_wall_number_density() const override { return true; }
+  void wall_pressure(const Configuration& c, const Vec2& g, double rho, std::span<double> p) const override {
+    b_->wall_pressure(c, g, rho, p);
+  }
+
+ private:
+  std::unique_ptr<Boundary> b_;
+};
+
+// Solid particles (bed, dummies, a deforming bed's own) within l0/2 of x,
+// away from the side walls: one a row for x a quarter spacing off a node.
+std::size_t solid_rows_at(const Solver& s, double x) {
+  std::size_t n = 0;
+  const auto& p = s.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    n += p.kind[i] != Kind::fluid && std::abs(p.position[i].x() - x) < 0.5 * s.lattice().dx;
+  return n;
+}
+
+std::vector<std::pair<double, double>> sorted_fluid(const Solver& s) {
+  std::vector<std::pair<double, double>> r;
+  const auto& p = s.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.kind[i] == Kind::fluid) r.emplace_back(p.position[i].x(), p.position[i].y());
+  std::sort(r.begin(), r.end());
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("the bed is only as deep as the fluid's support reaches: the same run as with the whole bed",
+          "[scene]") {
+  Registry<Boundary>::storage().add(
+      {"whole_bed", "the default boundary, the bed built whole", {}, [](const Params&, const PluginContext& ctx) {
+         return std::make_unique<WholeBed>(
+             Registry<Boundary>::instance().create("extrapolated", Params("boundary"), ctx));
+       }});
+  omp_set_num_threads(1);
+  // A rigid bump sliding over the flat bed, and a deforming Gaussian whose
+  // flanks reach a slope of 0.8 (the fluid beside a column then reaches
+  // r_e sqrt(1 + 0.8^2) = 3.97 l0 below the bed at r_e = 3.1 l0).
+  const double A = 0.01, beta = std::pow(0.8 / (A * std::exp(-0.5)), 2) / 2, xc = 0.12;
+  for (const std::string scene : {"rigid bump", "deforming Gaussian"}) {
+    INFO(scene);
+    Case c = tank(3.1, "staggered", 0.3);
+    c.t_end = 0.2;
+    if (scene == "rigid bump") {
+      add_bump(c, 0.1, 0.3);
+    } else {
+      BodySpec b;
+      b.x_center = xc, b.mode = "deforming";
+      b.shape = {"gaussian", Params("body.0.shape").set("amplitude", A).set("beta", beta)};
+      b.motion = {"instantaneous", Params("body.0.motion").set("speed", 0.2)};
+      c.bodies.push_back(b);
+    }
+    Solver thin(c);
+    Case whole_case = c;
+    whole_case.boundary = {"whole_bed", Params("boundary")};
+    Solver whole(whole_case);
+    const double dy = thin.lattice().dy;
+    // Rows within r_e of the bed: 3 (0.5, 1.5, 2.5 l0 deep); the whole bed 5.
+    CHECK(solid_rows_at(thin, 0.2505) == 3);
+    CHECK(solid_rows_at(whole, 0.2505) == 5);
+    if (scene == "deforming Gaussian") {
+      CHECK(solid_rows_at(thin, xc + 0.0005) == 4);  // under the deforming bed: 3.5 l0 < 3.97 l0
+      CHECK(solid_rows_at(whole, xc + 0.0005) == 5);
+    }
+    // The side walls keep every layer (water over a wall's top meets them all).
+    auto layers_at_mid_depth = [&](const Solver& s) {
+      std::size_t n = 0;
+      const auto& p = s.particles();
+      for (std::size_t i = 0; i < p.size(); ++i)
+        n += p.kind[i] != Kind::fluid && p.position[i].x() < 0 && p.position[i].y() >= 0.02 &&
+             p.position[i].y() < 0.02 + dy;
+      return n;
+    };
+    CHECK(layers_at_mid_depth(thin) == layers_at_mid_depth(whole));
+    CHECK(layers_at_mid_depth(thin) >= 4);
+    CHECK(thin.particles().size() < whole.particles().size());
+    // Nothing the fluid reads is left out: the same water, bit for bit.
+    REQUIRE(sorted_fluid(thin) == sorted_fluid(whole));
+    for (int k = 0; k < 150; ++k) thin.step(), whole.step();
+    CHECK(sorted_fluid(thin) == sorted_fluid(whole));
   }
 }
 

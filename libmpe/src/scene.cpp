@@ -167,6 +167,18 @@ void Solver::build_scene() {
     std::swap(front, next);
   }
 
+  // Under a boundary that never reads a wall particle's own number density,
+  // the bed is only as deep as the fluid's support reaches: a particle on the
+  // bed sees rows down to r_e below it, on a deforming bed of slope s down to
+  // r_e sqrt(1 + s^2) (the rows of the columns beside it stand up to s per
+  // unit of x higher). Deeper rows are not built.
+  double bed = INFINITY;
+  for (const auto& r : case_.fluid) bed = std::min(bed, r.y0);
+  const bool thin_bed = !boundary_->reads_wall_number_density();
+  auto out_of_reach = [&](const Vec2& node, double slope) {
+    return thin_bed && bed - node.y() >= context_.re * std::sqrt(1 + slope * slope);
+  };
+
   // Bodies: body-fitted layers (rigid), or the bed's own particles over the
   // body's path (deforming), displaced to the body's initial shape.
   std::vector<Vec2> body_points, body_rest;
@@ -204,7 +216,7 @@ void Solver::build_scene() {
         const int d = depth[i * ny + j];
         const Vec2 p = lattice_.site(i + i0, j + j0) + Vec2(0.5 * dx, 0.5 * dy);
         if (d == 0 || taken[i * ny + j] || p.y() > 0 || p.x() <= water_x0 || p.x() >= water_x1 ||
-            p.x() < xc + x_min - w || p.x() > xc + x_max + w)
+            p.x() < xc + x_min - w || p.x() > xc + x_max + w || out_of_reach(p, slope))
           continue;
         taken[i * ny + j] = 1;
         body_rest.push_back(p);
@@ -313,9 +325,9 @@ void Solver::build_scene() {
   for (long i = 0; i < nx; ++i)
     for (long j = 0; j < ny; ++j) {
       const int d = depth[i * ny + j];
-      if (d == 0 || taken[i * ny + j]) continue;
-      particles_.add(lattice_.site(i + i0, j + j0) + Vec2(0.5 * dx, 0.5 * dy),
-                     d <= pressure_layers ? Kind::wall : Kind::dummy, -1, l0 * l0);
+      const Vec2 p = lattice_.site(i + i0, j + j0) + Vec2(0.5 * dx, 0.5 * dy);
+      if (d == 0 || taken[i * ny + j] || out_of_reach(p, 0.0)) continue;
+      particles_.add(p, d <= pressure_layers ? Kind::wall : Kind::dummy, -1, l0 * l0);
     }
   body_origin_.assign(particles_.size(), Vec2::Zero());
   for (std::size_t m = 0; m < body_points.size(); ++m) {

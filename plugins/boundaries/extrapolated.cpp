@@ -16,6 +16,7 @@ class Extrapolated final : public Boundary {
   explicit Extrapolated(WallLayers l) : layers_(l) {}
   int pressure_layers() const override { return layers_.pressure; }
   int dummy_layers() const override { return layers_.dummy; }
+  bool reads_wall_number_density() const override { return false; }
 
   void wall_pressure(const Configuration& c, const Vec2& gravity, double rho,
                      std::span<double> pressure) const override {

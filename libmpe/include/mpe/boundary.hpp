@@ -15,6 +15,10 @@ class Boundary {
   virtual int pressure_layers() const = 0;
   // Dummy layers behind them, so that every wall particle has full support.
   virtual int dummy_layers() const = 0;
+  // Whether a wall particle's own number density is read. If not, the bed
+  // is built only as deep as the fluid's support reaches (the side walls
+  // keep their layers: water going over a wall's top meets all of them).
+  virtual bool reads_wall_number_density() const { return true; }
   // Called after the EOS and the surface test have set p for fluid and wall
   // particles; may replace the pressure of wall and msd particles.
   // gravity is the acceleration vector (m/s^2), rho the density.
