@@ -156,8 +156,11 @@ struct Simulation {
 };
 
 py::dict economy_dict(const Economy& e) {
+  py::list freezes;
+  for (const Economy::Freeze& f : e.freezes) freezes.append(py::make_tuple(f.time, f.x0, f.x1));
   return py::dict("trimmed"_a = e.trimmed, "note"_a = e.note, "modelled_x"_a = py::make_tuple(e.x0, e.x1),
-                  "full_x"_a = py::make_tuple(e.full_x0, e.full_x1), "signal_speed"_a = e.signal_speed);
+                  "full_x"_a = py::make_tuple(e.full_x0, e.full_x1), "signal_speed"_a = e.signal_speed,
+                  "freezes"_a = freezes);
 }
 
 }  // namespace
@@ -203,6 +206,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("settle_damping", &Case::settle_damping)
       .def_readwrite("settle_cache", &Case::settle_cache)
       .def_readwrite("trim", &Case::trim)
+      .def_readwrite("freeze", &Case::freeze)
       .def_readwrite("keep", &Case::keep)
       .def_readwrite("t_end", &Case::t_end)
       .def_readwrite("output_interval", &Case::output_interval)
@@ -398,9 +402,15 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("economy", [](const Simulation& s) {
         py::dict d = economy_dict(s.solver.economy());
         d["particles_full"] = s.solver.full_counts().total;
+        py::list made;
+        for (const Economy::Freeze& f : s.solver.freezes_made()) made.append(py::make_tuple(f.time, f.x0, f.x1));
+        d["freezes_made"] = made;
+        d["particle_steps"] = s.solver.particle_steps();
         return d;
-      }, "Scene economy (scene.trim): whether the scene was cut, the water's x-range modelled and the "
-         "whole scene's (m), the signal speed bound (m/s), the whole scene's particle count.")
+      }, "Scene economy (scene.trim, scene.freeze): whether the scene was cut, the water's x-range modelled "
+         "and the whole scene's (m), the signal speed bound (m/s), the freezes planned and made so far "
+         "((t, x0, x1): from t the water outside [x0, x1] is frozen), the whole scene's particle count and "
+         "the particle-steps computed so far (a freeze's dormant particles not counted).")
       .def_property_readonly("lattice", [](const Simulation& s) {
         const Lattice& l = s.solver.lattice();
         return py::dict("n0"_a = l.n0, "lambda"_a = l.lambda, "m0"_a = l.m0);

@@ -49,12 +49,17 @@ class Row:
     whole: tuple
     gauge_diff_over_h: float
     peak_over_h: float
+    particle_steps_whole: float = float("nan")  # computed (a freeze's dormant particles not counted)
+    particle_steps: float = float("nan")
     measured_at: str = ""  # commit and date
     worst_gauge: str = ""   # where and when the gauges differ most
     worst_time: float = float("nan")  # s
 
     @property
     def saved(self) -> float:
+        """The particle-steps saved (rows written before freezing: the particles)."""
+        if np.isfinite(self.particle_steps) and np.isfinite(self.particle_steps_whole):
+            return 1 - self.particle_steps / self.particle_steps_whole
         return 1 - self.particles / self.particles_whole
 
 
@@ -93,6 +98,8 @@ def compare(case, threads=None) -> Row:
                tuple(e["modelled_x"]), tuple(e["full_x"]),
                float(diff[k, g] / case.depth) if diff[k, g] >= 0 else float("nan"),
                float(np.nanmax(np.abs(eta_whole)) / case.depth),
+               particle_steps_whole=float(whole.economy["particle_steps"]),
+               particle_steps=float(e["particle_steps"]),
                worst_gauge=g_whole.names[g], worst_time=float(g_whole.t[k]))
 
 

@@ -26,6 +26,8 @@
 //                                 #   same scene was relaxed before (MPE_CACHE_DIR)
 //   trim = true                   # with gauges: build only the water that can reach them
 //                                 #   by time.end (README, "Scene economy"); false: all of it
+//   freeze = true                 # with trim: freeze, as the run goes, the water the gauges
+//                                 #   can no longer see (README, "Scene economy")
 //   keep = [1.0, 2.0]             # x-range (m) the economy keeps besides the gauges, x1 > x0
 //
 //   [scene.tank]                  # optional: bed, two end walls and the water
@@ -286,7 +288,7 @@ void read_physics(const toml::table& t, Case& c) {
 void read_scene(const toml::table& t, Case& c) {
   Params p = fixed_section(t, "scene",
                            {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time", "settle_damping",
-                            "settle_cache", "trim", "keep"},
+                            "settle_cache", "trim", "freeze", "keep"},
                            {"tank", "fluid", "wall"});
   c.depth = ranged(p, "depth", std::nullopt, 0, kBig, true, false);
   // At least four particles over the depth, or there is no interior at all.
@@ -305,6 +307,7 @@ void read_scene(const toml::table& t, Case& c) {
     c.settle_damping = ranged(p, "settle_damping", std::nullopt, 0, 100, true, false);
   c.settle_cache = p.flag("settle_cache", c.settle_cache);
   c.trim = p.flag("trim", c.trim);
+  c.freeze = p.flag("freeze", c.freeze);
   if (p.has("keep")) {
     c.keep = p.numbers("keep");
     if (c.keep.size() != 2 || !std::isfinite(c.keep[0]) || !std::isfinite(c.keep[1]) || !(c.keep[1] > c.keep[0]))

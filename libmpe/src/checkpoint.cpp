@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'P', 'E', 'C', 'K', 'P', '2', '\0'};
+constexpr char kMagic[8] = {'M', 'P', 'E', 'C', 'K', 'P', '3', '\0'};
 
 class Writer {
  public:
@@ -96,6 +96,7 @@ void write_checkpoint(const fs::path& file, const Checkpoint& c) {
   w.value(c.modelled_x0), w.value(c.modelled_x1);
   w.array(c.position), w.array(c.velocity), w.array(c.pressure), w.array(c.number_density);
   w.array(c.free_surface);
+  w.array(c.kind), w.array(c.freezes), w.array(c.frozen_totals);
   Hash h;
   h.bytes(w.bytes().data(), w.bytes().size());
   w.value(h.h);
@@ -134,7 +135,7 @@ Checkpoint read_checkpoint(const fs::path& file) {
   r.raw(magic, sizeof magic);
   if (std::string(magic, 8) != std::string(kMagic, 8))
     r.fail(std::string(magic, 6) == std::string(kMagic, 6)
-               ? "written by an older mpe (its format lacks the scene's modelled extent): run the case again"
+               ? "written by an older mpe (its format lacks the frozen water): run the case again"
                : "not an mpe checkpoint");
   if (data.size() < sizeof kMagic + sizeof(std::uint64_t)) r.fail("truncated");
   Hash h;
@@ -154,10 +155,13 @@ Checkpoint read_checkpoint(const fs::path& file) {
   c.position = r.array<Vec2>(), c.velocity = r.array<Vec2>();
   c.pressure = r.array<double>(), c.number_density = r.array<double>();
   c.free_surface = r.array<std::uint8_t>();
+  c.kind = r.array<Kind>(), c.freezes = r.array<double>(), c.frozen_totals = r.array<double>();
   const std::size_t n = c.position.size();
   if (c.velocity.size() != n || c.pressure.size() != n || c.number_density.size() != n ||
-      c.free_surface.size() != n)
+      c.free_surface.size() != n || c.kind.size() != n || c.freezes.size() % 3 != 0 || c.frozen_totals.size() != 3)
     r.fail("its arrays differ in length");
+  for (Kind k : c.kind)
+    if (static_cast<int>(k) > static_cast<int>(Kind::msd)) r.fail("a particle of no known kind");
   return c;
 }
 

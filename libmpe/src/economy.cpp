@@ -123,14 +123,57 @@ Economy plan_economy(const Case& c, const std::vector<std::shared_ptr<BedShape>>
   if (!cut0 && !cut1) {
     e.note = "the gauges' reach by time.end (" + metres(c.t_end) + " s at " + metres(cg) +
              " m/s) covers the whole scene";
-    return e;
+  } else {
+    e.trimmed = true;
+    e.x0 = cut0 ? x0 : e.full_x0, e.x1 = cut1 ? x1 : e.full_x1;
+    e.note = "modelled x in [" + metres(e.x0) + ", " + metres(e.x1) + "] m of [" + metres(e.full_x0) + ", " +
+             metres(e.full_x1) + "] m: beyond it nothing reaches a gauge and returns by time.end (" +
+             metres(c.t_end) + " s at " + metres(cg) + " m/s); scene.trim = false builds it whole";
   }
-  e.trimmed = true;
-  e.x0 = cut0 ? x0 : e.full_x0, e.x1 = cut1 ? x1 : e.full_x1;
-  e.note = "modelled x in [" + metres(e.x0) + ", " + metres(e.x1) + "] m of [" + metres(e.full_x0) + ", " +
-           metres(e.full_x1) + "] m: beyond it nothing reaches a gauge and returns by time.end (" +
-           metres(c.t_end) + " s at " + metres(cg) + " m/s); scene.trim = false builds it whole";
+
+  // Freezing: the edges allowed at each t_k (economy.hpp), every source's
+  // extent from t_k on taken from the samples after it. A freeze is itself
+  // a source: the water beside a new wall adjusts to it, and what does not
+  // propagate of that decays over a few depths, so the edge keeps `near`
+  // from the gauges besides the reach.
+  e.sample_time = t;
+  e.allowed_x0.assign(K + 1, 0.0), e.allowed_x1.assign(K + 1, 0.0);
+  double future_lo = INFINITY, future_hi = -INFINITY;
+  for (long k = K; k >= 0; --k) {
+    for (const Source& s : sources) future_lo = std::min(future_lo, s.lo[k]), future_hi = std::max(future_hi, s.hi[k]);
+    const double reach = cg * (c.t_end - t[k]);
+    e.allowed_x0[k] = std::min(g_lo - near - reach, future_lo - near);
+    e.allowed_x1[k] = std::max(g_hi + near + reach, future_hi + near);
+  }
+  if (!c.freeze) return e;
+  // Each freeze rebuilds the lists: one whenever an edge can move in by 2 %
+  // of the water's length (at least 10 l0), which leaves about 1 % of the
+  // water moving that could have been frozen.
+  const double step = std::max(10 * c.l0, 0.02 * (e.x1 - e.x0));
+  double edge0 = e.x0, edge1 = e.x1;
+  for (long k = 0; k < K; ++k) {
+    const bool in0 = e.allowed_x0[k] >= edge0 + step, in1 = e.allowed_x1[k] <= edge1 - step;
+    if (!in0 && !in1) continue;
+    if (in0) edge0 = e.allowed_x0[k];
+    if (in1) edge1 = e.allowed_x1[k];
+    e.freezes.push_back({t[k], edge0, edge1});
+  }
+  if (!e.freezes.empty()) {
+    const Economy::Freeze& last = e.freezes.back();
+    e.note += "; from t = " + metres(e.freezes.front().time) + " s the water the gauges can no longer see is "
+              "frozen, by time.end all but x in [" + metres(last.x0) + ", " + metres(last.x1) + "] m (" +
+              std::to_string(e.freezes.size()) + " freezes; scene.freeze = false keeps it moving)";
+  }
   return e;
+}
+
+bool Economy::allows(const Freeze& f) const {
+  // The allowed edges move in as time goes on: the sample at or before f.time.
+  const auto it = std::upper_bound(sample_time.begin(), sample_time.end(), f.time + 1e-12);
+  if (it == sample_time.begin()) return false;
+  const std::size_t k = static_cast<std::size_t>(it - sample_time.begin()) - 1;
+  // A side at the modelled water's edge is not frozen.
+  return (f.x0 <= x0 + 1e-9 || f.x0 <= allowed_x0[k] + 1e-9) && (f.x1 >= x1 - 1e-9 || f.x1 >= allowed_x1[k] - 1e-9);
 }
 
 Economy plan_economy(const Case& c) {

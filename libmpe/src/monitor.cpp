@@ -71,6 +71,11 @@ const Health& Monitor::check(const Solver& s, bool totals) {
     h.internal_energy += mass * tait_internal_energy(density / c.rho, sound, c.gamma);
     h.volume += mass / density;
   }
+  if (totals) {  // the water frozen (scene.freeze) is still water, at rest
+    h.volume += s.frozen_volume();
+    h.potential_energy += s.frozen_potential_energy();
+    h.internal_energy += s.frozen_internal_energy();
+  }
   h.max_compression = h.compression_at >= 0 ? worst_compression : 0.0;
   h.min_pair_distance = h.pair_at >= 0 ? std::sqrt(closest) / c.l0 : 0.0;
   h.max_speed = std::sqrt(speed2);

@@ -258,8 +258,15 @@ void write_run_json(const fs::path& file, const Case& c, const Solver& s,
   j.key("economy").begin_object().field("trim", c.trim).field("trimmed", e.trimmed).field("note", e.note);
   j.key("modelled_x").begin_array().value(e.x0).value(e.x1).end_array();
   j.key("full_x").begin_array().value(e.full_x0).value(e.full_x1).end_array();
+  // Freezes made, and the particle-steps computed against the whole scene's
+  // (of this process's steps: a resumed run's since its resume).
+  j.key("freezes").begin_array();
+  for (const Economy::Freeze& f : s.freezes_made())
+    j.begin_array().value(f.time).value(f.x0).value(f.x1).end_array();
+  j.end_array();
   j.field("signal_speed", e.signal_speed).field("particles_full", full.total)
-      .field("particle_steps_saved", static_cast<double>(full.total - n.total) * static_cast<double>(r.steps));
+      .field("particle_steps", s.particle_steps())
+      .field("particle_steps_saved", static_cast<double>(full.total) * static_cast<double>(r.steps) - s.particle_steps());
   j.end_object();
   j.field("steps", r.steps);
   j.field("threads", r.threads);

@@ -133,6 +133,9 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
                     "and checkpoint intervals may change)");
 
   const std::size_t n = particles_.size();
+  fill_kind_ = particles_.kind;
+  frozen_.assign(n, 0);
+  freezes_made_.reserve(economy_.freezes.size() + (from ? from->freezes.size() / 3 : 0));
   body_X_.assign(motions_.size(), 0.0);
   body_u_.assign(motions_.size(), 0.0);
   r_star_.assign(n, Vec2::Zero());
@@ -183,6 +186,8 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
     particles_.pressure = from->pressure, particles_.number_density = from->number_density;
     particles_.free_surface = from->free_surface;
     time_ = from->time, steps_ = from->steps;
+    r_star_ = r_next_ = particles_.position;
+    restore_frozen(*from);
   } else if (settle_time_ > 0) {
     relax(poll);
   }
@@ -192,8 +197,9 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
   // surface flags its step left: the next step reads them before it makes
   // its own.
   builds_ = refreshes_ = body_listings_ = 0;  // a run's counts start with the run
+  particle_steps_ = 0;
   neighbours_.capacity = 0;                     // and its lists' capacity (grown as needed)
-  r_star_ = r_next_ = particles_.position;
+  if (!from) r_star_ = r_next_ = particles_.position;  // (a resumed run's: above)
   update_neighbours(particles_.position);
   if (!from) pressure_at_predicted(false);
 }
@@ -207,6 +213,9 @@ Checkpoint Solver::checkpoint() const {
   c.position = particles_.position, c.velocity = particles_.velocity;
   c.pressure = particles_.pressure, c.number_density = particles_.number_density;
   c.free_surface = particles_.free_surface;
+  c.kind = particles_.kind;
+  for (const Economy::Freeze& f : freezes_made_) c.freezes.insert(c.freezes.end(), {f.time, f.x0, f.x1});
+  c.frozen_totals.assign(frozen_totals_.begin(), frozen_totals_.end());
   return c;
 }
 
@@ -289,6 +298,10 @@ void Solver::step() {
     phase += std::chrono::duration<double>(now - t).count();
     t = now;
   };
+  // Scene economy: the water the gauges no longer see freezes (not in the
+  // relaxation before t = 0).
+  while (!damping_ && next_freeze_ < economy_.freezes.size() && economy_.freezes[next_freeze_].time <= time_)
+    freeze(economy_.freezes[next_freeze_++]);
   const double t_new = time_ + dt_;
   move_bodies(t_new);  // wall velocity over the step, body positions at t^{k+1} (r_next_)
   lap(phases_.bodies);
@@ -304,6 +317,7 @@ void Solver::step() {
   lap(phases_.pressure_gradient);
   time_ = t_new;
   ++steps_;
+  particle_steps_ += static_cast<double>(particles_.size() - dormant_);
 }
 
 // 1. v* = v^k + dt [nu lap v + g + a_stab] at r^k;  2. r* = r^k + dt v*, the

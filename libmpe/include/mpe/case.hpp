@@ -131,6 +131,9 @@ struct Case {
   // the water whose waves can reach them and return from a cut by t_end;
   // false builds every rectangle whole.
   bool trim = true;
+  // With trim: freeze the water the gauges can no longer see as the run
+  // goes (economy.hpp); false keeps it moving to t_end.
+  bool freeze = true;
   // An x-range [x0, x1] (m) measured besides the gauges (frames, profiles):
   // the economy keeps it as it keeps a gauge. Empty: the gauges alone.
   std::vector<double> keep;

@@ -37,6 +37,12 @@ struct Checkpoint {
   std::vector<Vec2> position, velocity;
   std::vector<double> pressure, number_density;
   std::vector<std::uint8_t> free_surface;
+  // Freezing (economy.hpp): every particle's kind now (water frozen is a
+  // wall or a dummy), the freezes made as (time, x0, x1) triples, and the
+  // frozen water's volume, potential and internal energy.
+  std::vector<Kind> kind;
+  std::vector<double> freezes;
+  std::vector<double> frozen_totals;
 };
 
 // Writes to a temporary file and renames it: the file is always either the

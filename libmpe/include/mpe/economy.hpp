@@ -19,6 +19,18 @@
 // decays over a few depths) and 2 r_e beyond every gauge. Each side is cut
 // independently, and a side is left whole when the cut saves less than 5 %
 // of the water's length (or the scene's own wall is within the reach).
+//
+// As the run goes on, the gauges' reach shrinks: water beyond an edge x_f
+// from which no signal leaving at t can reach a gauge by t_end,
+//
+//   t + (|x_f - x_gauge| - 4 h) / c_g >= t_end,  and 4 h from every
+//   source's path after t,
+//
+// is frozen at t (scene.freeze): its particles stop where they are and
+// become wall particles (those within reach of the water still moving) or
+// dormant dummies. A frozen edge is a wall put in at t, so the argument of
+// the cut covers it: what reflects there, and what the freeze itself sends
+// out, arrive after t_end.
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +48,19 @@ struct Economy {
   double x0 = 0, x1 = 0;            // the modelled water's x-range (m)
   double full_x0 = 0, full_x1 = 0;  // the whole scene's water (m)
   double signal_speed = 0;          // c_g (m/s); 0 when not computed
+  // Freezing (scene.freeze): from `time` on, the water outside [x0, x1] is
+  // frozen; in time order, each edge further in than the one before.
+  struct Freeze {
+    double time, x0, x1;  // s, m
+  };
+  std::vector<Freeze> freezes;
+  // The edges the gauges allow at each sample time (the freezes are drawn
+  // from them), for a resumed run's check of the freezes its checkpoint made.
+  std::vector<double> sample_time, allowed_x0, allowed_x1;
+  // Whether a freeze made at `f.time` is allowed here: each edge no further
+  // in than these gauges and this time.end allow at that time (or at the
+  // modelled water's edge, x0 or x1: not frozen).
+  bool allows(const Freeze& f) const;
 };
 
 // The range of the case's water that the gauges need by c.t_end, given

@@ -1,6 +1,9 @@
 #pragma once
 // The MPE time step (method.md §7) on a scene built from a Case.
+#include <array>
+#include <cmath>
 #include <filesystem>
+#include <span>
 #include <functional>
 #include <memory>
 #include <utility>
@@ -78,6 +81,18 @@ class Solver {
   // particle counts (counts() when nothing was cut).
   const Economy& economy() const { return economy_; }
   const ParticleCounts& full_counts() const { return full_counts_; }
+  // Freezing (economy.hpp): per particle, whether it is water frozen since
+  // the start (its kind now wall or dummy); the freezes made so far; and
+  // what the frozen water holds, fixed when it froze (its kinetic energy
+  // is gone): volume (m^2 per m), potential and internal energy (J per m).
+  std::span<const std::uint8_t> frozen() const { return frozen_; }
+  const std::vector<Economy::Freeze>& freezes_made() const { return freezes_made_; }
+  double frozen_volume() const { return frozen_totals_[0]; }
+  double frozen_potential_energy() const { return frozen_totals_[1]; }
+  double frozen_internal_energy() const { return frozen_totals_[2]; }
+  // Particle-steps computed since the start (a resumed run: since its
+  // start), not counting the particles a freeze left dormant.
+  double particle_steps() const { return particle_steps_; }
   long neighbour_builds() const { return builds_; }
   // Refreshes of the movers' lists alone (see update_neighbours).
   long list_refreshes() const { return refreshes_; }
@@ -145,6 +160,8 @@ class Solver {
   bool relist_rigid();
   std::span<const int> cut_to_support(std::span<const Vec2> r, long i);
   void move_bodies(double t_new);
+  void freeze(const Economy::Freeze& f);             // freezing.cpp
+  void restore_frozen(const Checkpoint& from);       // freezing.cpp
   void predictor();
   template <bool Gradient, bool Fused>
   void viscosity_pass();
@@ -212,6 +229,14 @@ class Solver {
   PhaseSeconds phases_;
   Economy economy_;
   ParticleCounts full_counts_;
+  std::vector<Kind> fill_kind_;               // each particle's kind as the scene was built
+  std::vector<std::uint8_t> frozen_;          // see frozen()
+  std::vector<Economy::Freeze> freezes_made_;  // reserved for every planned freeze
+  std::size_t next_freeze_ = 0;               // economy_.freezes[next_freeze_] is due next
+  double frozen_x0_ = -INFINITY, frozen_x1_ = INFINITY;  // the water outside is frozen
+  std::array<double, 3> frozen_totals_{};     // volume, potential, internal energy
+  std::size_t dormant_ = 0;                   // particles a freeze made dummies
+  double particle_steps_ = 0;
   bool damping_ = false;  // settling phase
   bool relaxed_from_cache_ = false;
   const Stabiliser* evolver_ = nullptr;  // the stabiliser that evolves n, if any
