@@ -3,9 +3,9 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <span>
 #include <functional>
 #include <memory>
+#include <span>
 #include <utility>
 #include <vector>
 
