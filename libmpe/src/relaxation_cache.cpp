@@ -1,8 +1,10 @@
 // The relaxed state before t = 0, cached on disk (scene.settle_cache): a
 // scene relaxed once is read back by every later run of the same scene and
-// numerics, whatever its motion, end time, output or gauges (a sweep of bed
-// speeds over one bump relaxes it once). The key fingerprints everything the
-// relaxation reads: the library's sources and compiler (source_id()), the
+// numerics, whatever its output; with scene.trim = false also whatever its
+// motion, end time or gauges (a sweep of bed speeds over one bump relaxes it
+// once), which otherwise move the cut and so the scene. The key
+// fingerprints everything the relaxation reads: the library's sources and
+// compiler (source_id()), the
 // particles as the fill laid them, the physical and numerical parameters and
 // the relaxation's length and damping. Nothing the run does after t = 0
 // depends on how the state was obtained: both paths end with the same
