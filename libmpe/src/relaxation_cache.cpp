@@ -4,9 +4,8 @@
 // motion, end time or gauges (a sweep of bed speeds over one bump relaxes it
 // once), which otherwise move the cut and so the scene. The key
 // fingerprints everything the relaxation reads: the library's sources and
-// compiler (source_id()), the
-// particles as the fill laid them, the physical and numerical parameters and
-// the relaxation's length and damping. Nothing the run does after t = 0
+// compiler (source_id()), the particles as the fill laid them, the physical
+// and numerical parameters and the relaxation's length and damping. Nothing the run does after t = 0
 // depends on how the state was obtained: both paths end with the same
 // arrays and rebuild the lists from them, so a cached run gives the
 // uncached one's numbers bit for bit.
