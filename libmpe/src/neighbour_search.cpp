@@ -38,6 +38,12 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
   const double r2 = radius * radius, reach = radius + s * std::sqrt(0.5);
   for (;;) {
     out.index.resize(static_cast<std::size_t>(n) * out.capacity);
+    // Room for a query's candidates in every thread's buffers (a crowded
+    // disk holds a few lists' worth): grown only as each thread met its
+    // most crowded cell, a later build could allocate in whichever thread
+    // the dynamic schedule gave a denser one (tests/test_allocation.cpp).
+    for (auto* buffers : {&candidates_, &kept_})
+      for (auto& v : *buffers) v.reserve(8 * static_cast<std::size_t>(out.capacity));
     int overflow = 0;
 #pragma omp parallel reduction(max : overflow)
     {
