@@ -13,6 +13,14 @@ namespace {
 std::string metres(double x) { return to_string(Params::Value(x)); }
 }  // namespace
 
+// The frozen edges moved in to f's. A side still at the modelled water's
+// edge is not frozen: water pressed against the end wall there may stand a
+// little beyond it.
+void Solver::move_frozen_edges(const Economy::Freeze& f) {
+  if (f.x0 > economy_.x0 + 1e-9) frozen_x0_ = std::max(frozen_x0_, f.x0);
+  if (f.x1 < economy_.x1 - 1e-9) frozen_x1_ = std::min(frozen_x1_, f.x1);
+}
+
 // Freezes the water outside [f.x0, f.x1] at the start of a step: each
 // particle there stops. Those within reach of the water still moving (r_e
 // plus the skin and 2 l0 for water pushed against the edge) carry its
@@ -21,10 +29,7 @@ std::string metres(double x) { return to_string(Params::Value(x)); }
 // theirs (no source comes within 4 h of a frozen edge). The lists are
 // rebuilt at the step's first update.
 void Solver::freeze(const Economy::Freeze& f) {
-  // A side still at the modelled water's edge is not frozen: water pressed
-  // against the end wall there may stand a little beyond it.
-  if (f.x0 > economy_.x0 + 1e-9) frozen_x0_ = std::max(frozen_x0_, f.x0);
-  if (f.x1 < economy_.x1 - 1e-9) frozen_x1_ = std::min(frozen_x1_, f.x1);
+  move_frozen_edges(f);
   const double band = radius_ + 2 * case_.l0, c = context_.sound_speed;
   auto& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -64,8 +69,7 @@ void Solver::restore_frozen(const Checkpoint& from) {
                       "] m at t = " + metres(f.time) + " s (scene.freeze: what its gauges no longer saw by its "
                       "time.end); these gauges and time.end = " + metres(case_.t_end) +
                       " s need it: run the case again from the start (or with scene.freeze = false)");
-    if (f.x0 > economy_.x0 + 1e-9) frozen_x0_ = std::max(frozen_x0_, f.x0);
-    if (f.x1 < economy_.x1 - 1e-9) frozen_x1_ = std::min(frozen_x1_, f.x1);
+    move_frozen_edges(f);
     freezes_made_.push_back(f);
   }
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -161,6 +161,7 @@ class Solver {
   std::span<const int> cut_to_support(std::span<const Vec2> r, long i);
   void move_bodies(double t_new);
   void freeze(const Economy::Freeze& f);             // freezing.cpp
+  void move_frozen_edges(const Economy::Freeze& f);  // freezing.cpp
   void restore_frozen(const Checkpoint& from);       // freezing.cpp
   void predictor();
   template <bool Gradient, bool Fused>
