@@ -375,7 +375,13 @@ PYBIND11_MODULE(_core, m) {
         static_assert(sizeof(Kind) == 1);
         const auto& bytes = reinterpret_cast<const std::vector<std::uint8_t>&>(k);
         return view(bytes, self);
-      }, "(N,) uint8 view: 0 fluid, 1 wall, 2 dummy, 3 msd")
+      }, "(N,) uint8 view: 0 fluid, 1 wall, 2 dummy, 3 msd (frozen water: the wall or dummy it acts as)")
+      .def_property_readonly("frozen", [](py::object self) {
+        const auto f = self.cast<const Simulation&>().solver.frozen();
+        py::array a(py::dtype::of<std::uint8_t>(), {static_cast<py::ssize_t>(f.size())}, {1}, f.data(), self);
+        py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+        return a;
+      }, "(N,) uint8 view, 1 for water the scene economy froze (scene.freeze); frames write it as kind 4")
       .def_property_readonly("free_surface", [](py::object self) {
         return view(self.cast<const Simulation&>().solver.particles().free_surface, self);
       }, "(N,) uint8 view, 1 on the free surface")

@@ -83,7 +83,7 @@ vtkSmartPointer<vtkPolyData> read_vtp(const fs::path& f) {
   return out;
 }
 
-void check_frame(const fs::path& file, const mpe::Particles& p) {
+void check_frame(const fs::path& file, const mpe::Particles& p, const std::vector<std::uint8_t>& frozen = {}) {
   REQUIRE(fs::exists(file));
   auto poly = read_vtp(file);
   REQUIRE(poly);
@@ -122,17 +122,18 @@ void check_frame(const fs::path& file, const mpe::Particles& p) {
     CHECK(velocity->GetComponent(i, 2) == 0.0);
     CHECK(pressure->GetValue(i) == p.pressure[i]);
     CHECK(density->GetValue(i) == p.number_density[i]);
-    CHECK(kind->GetValue(i) == static_cast<unsigned char>(p.kind[i]));
+    CHECK(kind->GetValue(i) == (!frozen.empty() && frozen[i] ? 4 : static_cast<unsigned char>(p.kind[i])));
     CHECK(surface->GetValue(i) == p.free_surface[i]);
   }
   // The kind codes carry their names: kind_names[code].
   auto* names = vtkStringArray::SafeDownCast(poly->GetFieldData()->GetAbstractArray("kind_names"));
   REQUIRE(names);
-  REQUIRE(names->GetNumberOfValues() == 4);
+  REQUIRE(names->GetNumberOfValues() == 5);
   CHECK(names->GetValue(0) == "fluid");
   CHECK(names->GetValue(1) == "wall");
   CHECK(names->GetValue(2) == "dummy");
   CHECK(names->GetValue(3) == "msd");
+  CHECK(names->GetValue(4) == "frozen");
 }
 
 }  // namespace
@@ -151,11 +152,14 @@ TEST_CASE("output VTK frames read back with every point and array", "[output]") 
   CHECK(series.frames() == 0);
   series.write(a, 0.0);
   CHECK(series.frames() == 1);
-  series.write(b, 0.05);
+  // Water the economy froze: its own kind code, whatever kind it acts as.
+  std::vector<std::uint8_t> frozen(b.size(), 0);
+  frozen[1] = frozen[2] = 1;  // acting as a wall and a dummy
+  series.write(b, 0.05, frozen);
   CHECK(series.frames() == 2);
 
   check_frame(dir / "particles_000000.vtp", a);
-  check_frame(dir / "particles_000001.vtp", b);
+  check_frame(dir / "particles_000001.vtp", b, frozen);
 
   // Appended raw binary, zlib-compressed.
   const std::string head = slurp(dir / "particles_000000.vtp");

@@ -31,6 +31,7 @@ FIELDS = {
     "free_surface": ("free surface", lambda a: a.astype(float)),
 }
 _SOLID = (0.55, 0.55, 0.55)
+_FROZEN = (0.75, 0.82, 0.9)  # water the scene economy froze (kind 4): pale, still water
 
 
 def _as_run(run) -> Run:
@@ -146,7 +147,7 @@ def snapshot(run, path, *, frame=-1, field="velocity", window=None, size=None, c
              cmap="viridis"):
     """A PNG of one frame: fluid particles coloured by `field` (velocity
     magnitude, pressure, number_density or free_surface), solid particles
-    grey. `window` = (x0, x1) in m crops to part of the flume; `size` =
+    grey, water the scene economy froze pale blue. `window` = (x0, x1) in m crops to part of the flume; `size` =
     (width, height) in pixels (default 1600 wide, height from the aspect);
     `clim` = (low, high) fixes the colour range. Returns the path."""
     import pyvista as pv
@@ -170,7 +171,8 @@ def snapshot(run, path, *, frame=-1, field="velocity", window=None, size=None, c
     else:
         inside = np.ones(len(pts), bool)
     fluid = mesh.extract_points(inside & (kind == 0), adjacent_cells=False)
-    solid = mesh.extract_points(inside & (kind != 0), adjacent_cells=False)
+    solid = mesh.extract_points(inside & (kind != 0) & (kind != 4), adjacent_cells=False)
+    frozen = mesh.extract_points(inside & (kind == 4), adjacent_cells=False)
     shown = pts[inside]
     if len(shown) == 0:
         raise ValueError(f"no particles in window {window}")
@@ -202,9 +204,9 @@ def snapshot(run, path, *, frame=-1, field="velocity", window=None, size=None, c
                     scalar_bar_args={"title": title, "vertical": False, "color": "black",
                                      "position_x": 0.25, "position_y": 0.02, "width": 0.5,
                                      "height": min(0.6, 70 / h), "fmt": "%.3g"})
-    if solid.n_points:
-        pl.add_mesh(solid, color=_SOLID, point_size=point_px, style="points",
-                    render_points_as_spheres=False)
+    for part, colour in ((solid, _SOLID), (frozen, _FROZEN)):
+        if part.n_points:
+            pl.add_mesh(part, color=colour, point_size=point_px, style="points", render_points_as_spheres=False)
     t = float(run.times[frame])
     stamp = f"t = {t:.3f} s"
     if "depth" in run.info:

@@ -40,3 +40,29 @@ def test_compare_runs_both_scenes_and_the_docs_keep_other_rows(tmp_path):
 def test_unknown_cases_are_refused_with_the_choices():
     with pytest.raises(ValueError, match="gaussian_michele"):
         economy.run(cases=["nonesuch"])
+
+
+def test_frozen_water_is_flagged_live_and_in_the_frames(tmp_path):
+    """The long tank of tests/test_economy.cpp: water the gauge no longer
+    needs freezes; sim.frozen flags it and the frames write it as kind 4."""
+    c = mpe.Case()
+    c.name = "long_tank"
+    c.depth, c.l0 = 0.1, 0.02
+    c.add_tank(0.0, 10.0, 0.2)
+    c.add_body(3.0, "semi_ellipse", {"length": 0.2, "height": 0.03}, "instantaneous", {"speed": 0.5})
+    c.add_gauge("g", 5.0)
+    c.t_end, c.settle_time, c.start = 2.0, 0.0, "lattice"
+    c.output_interval = c.t_end
+    plan = mpe.plan_economy(c)["freezes"]
+    assert len(plan) >= 2
+    mpe._core.set_threads(1)  # a tank this small: more threads only wait on each other
+    sim = mpe.Simulation(c)
+    sim.advance(plan[1][0] + 0.05 - sim.time)
+    frozen = sim.frozen.astype(bool)
+    assert frozen.sum() > 50 and set(sim.kind[frozen]) <= {1, 2}
+    assert not sim.frozen.flags.writeable
+    mpe.run(c, tmp_path / "run", threads=1, progress=False)
+    run = mpe.open_run(tmp_path / "run")
+    kind = run.arrays(-1)["kind"]
+    assert (kind == 4).sum() > frozen.sum()  # more froze by the end
+    assert set(kind.tolist()) <= {0, 1, 2, 3, 4} and (kind == 0).sum() > 0

@@ -83,7 +83,7 @@ BenchResult bench_case(const Case& c, const BenchOptions& o) {
     VtkSeries series(dir, output_fields());
     for (int k = 0; k < 3; ++k) {
       const auto start = clock::now();
-      series.write(solver.particles(), solver.time() + k);
+      series.write(solver.particles(), solver.time() + k, solver.frozen());
       frame.push_back(since(start));
     }
   }

@@ -35,6 +35,8 @@ const std::vector<std::string>& output_fields() {
 
 namespace {
 
+constexpr unsigned char kFrozenCode = 4;  // after Kind's codes: fluid, wall, dummy, msd
+
 std::string known_list() {
   std::string s;
   for (const auto& f : output_fields()) s += (s.empty() ? "" : ", ") + f;
@@ -94,7 +96,7 @@ VtkSeries::VtkSeries(fs::path dir, std::vector<std::string> fields, std::optiona
   write_collection();  // the later frames no longer listed
 }
 
-void VtkSeries::write(const Particles& p, double time) {
+void VtkSeries::write(const Particles& p, double time, std::span<const std::uint8_t> frozen) {
   const vtkIdType n = static_cast<vtkIdType>(p.size());
 
   vtkNew<vtkPoints> points;
@@ -143,13 +145,16 @@ void VtkSeries::write(const Particles& p, double time) {
       vtkNew<vtkUnsignedCharArray> a;
       a->SetName("kind");
       a->SetNumberOfValues(n);
-      for (vtkIdType i = 0; i < n; ++i) a->SetValue(i, static_cast<unsigned char>(p.kind[i]));
+      const bool any_frozen = frozen.size() == p.size();
+      for (vtkIdType i = 0; i < n; ++i)
+        a->SetValue(i, any_frozen && frozen[i] ? kFrozenCode : static_cast<unsigned char>(p.kind[i]));
       pd->AddArray(a);
       // The code -> name table travels with the data: kind_names[code].
       vtkNew<vtkStringArray> names;
       names->SetName("kind_names");
       for (Kind k : {Kind::fluid, Kind::wall, Kind::dummy, Kind::msd})
         names->InsertNextValue(kind_name(k));
+      names->InsertNextValue("frozen");
       poly->GetFieldData()->AddArray(names);
     } else {  // free_surface
       vtkNew<vtkUnsignedCharArray> a;

@@ -355,7 +355,7 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
   Monitor monitor(solver, c.monitor);
   GaugeTable diagnostics(options.out_dir / "diagnostics.csv", Monitor::columns(), resume_at);
   auto write_frame = [&] {
-    series.write(p, solver.time());
+    series.write(p, solver.time(), solver.frozen());
     monitor.check(solver, true);
     diagnostics.add(solver.time(), monitor.row());
   };
@@ -441,6 +441,7 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
       }
       last_good.position = p.position, last_good.velocity = p.velocity, last_good.pressure = p.pressure;
       last_good.number_density = p.number_density, last_good.free_surface = p.free_surface;
+      last_good.kind = p.kind;  // a freeze changes kinds
       last_good_time = t;
       if (options.stop && options.stop->load()) {
         record.stopped = true;
@@ -456,7 +457,7 @@ RunSummary run_case(const Case& c, const RunOptions& options) {
     // checkpoint of a broken state (the last checkpoint stays).
     // The series ends with the last state that passed the monitor.
     try {
-      if (!series.last_time() || last_good_time > *series.last_time()) series.write(last_good, last_good_time);
+      if (!series.last_time() || last_good_time > *series.last_time()) series.write(last_good, last_good_time, solver.frozen());
     } catch (...) {
     }
     finish();

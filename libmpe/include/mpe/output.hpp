@@ -2,6 +2,7 @@
 // Files a run writes. Kept apart from the physics: these only read state.
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,9 @@ class VtkSeries {
   std::optional<double> last_time() const {
     return times_.empty() ? std::nullopt : std::optional<double>(times_.back());
   }
-  void write(const Particles& p, double time);
+  // frozen (Solver::frozen(), or empty): water the scene economy froze is
+  // written with kind code 4, "frozen", not as the wall or dummy it acts as.
+  void write(const Particles& p, double time, std::span<const std::uint8_t> frozen = {});
   int frames() const { return static_cast<int>(times_.size()); }
 
  private:
