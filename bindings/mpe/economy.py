@@ -71,11 +71,12 @@ def _run(case):
     return sim, sim.gauges, _time.perf_counter() - start
 
 
-def compare(case, threads=None) -> Row:
+def compare(case, threads=None, series=None) -> Row:
     """Run `case` whole and economised, each relaxed afresh (not read from
     the cache: the times are those of a first run, relaxation included).
     The whole one runs first and pays the fill's surface calibration, which
-    the process then keeps for the other."""
+    the process then keeps for the other. series: a .npz path for both
+    gauge series (t, names, whole, economised; m), to look at where they differ."""
     if threads:
         _core.set_threads(int(threads))
     trim, cache = case.trim, case.settle_cache
@@ -91,6 +92,9 @@ def compare(case, threads=None) -> Row:
     if eta_whole.shape != eta_cut.shape:
         raise RuntimeError(f"{case.name}: the two scenes sampled their gauges differently "
                            f"({eta_whole.shape} against {eta_cut.shape})")
+    if series:
+        Path(series).parent.mkdir(parents=True, exist_ok=True)
+        np.savez(series, t=g_whole.t, names=np.array(g_whole.names), whole=eta_whole, economised=eta_cut)
     diff = np.where(np.isnan(eta_whole) | np.isnan(eta_cut), -1.0, np.abs(eta_whole - eta_cut))
     k, g = np.unravel_index(np.argmax(diff), diff.shape)
     e = cut.economy
@@ -115,9 +119,10 @@ def table(rows) -> str:
     return "\n".join(lines)
 
 
-def run(coarse=False, cases=None, threads=None, docs=None, source=Path(".")) -> list:
+def run(coarse=False, cases=None, threads=None, docs=None, source=Path("."), out=Path("out")) -> list:
     """Compare the chosen cases (all of the level's by default); with docs,
-    rewrite DOCS/economy_<level>.md, keeping the rows of cases not rerun."""
+    rewrite DOCS/economy_<level>.md, keeping the rows of cases not rerun.
+    Each case's two gauge series go to OUT/economy_<level>/<case>.npz."""
     from .studies import _provenance
 
     chosen = COARSE if coarse else PAPER
@@ -130,7 +135,7 @@ def run(coarse=False, cases=None, threads=None, docs=None, source=Path(".")) -> 
             continue
         case = _core.load_case(str(Path(source) / "cases" / f"{name}.toml"), overrides)
         stamp = _provenance(source)  # before the run: the tree may change while it runs
-        row = compare(case, threads)
+        row = compare(case, threads, series=Path(out) / f"economy_{'coarse' if coarse else 'paper'}" / f"{name}.npz")
         row.measured_at = stamp
         print(f"{name}: {row.particles} of {row.particles_whole} particles ({100 * row.saved:.0f} % of the "
               f"particle-steps saved), {row.seconds:.0f} s against {row.seconds_whole:.0f} s, "

@@ -1,6 +1,7 @@
 """python -m mpe economy: the comparison of whole and economised scenes."""
 import json
 
+import numpy as np
 import pytest
 
 import mpe
@@ -20,8 +21,11 @@ def bump_case():
 
 def test_compare_runs_both_scenes_and_the_docs_keep_other_rows(tmp_path):
     c = bump_case()
-    row = economy.compare(c, threads=1)
+    row = economy.compare(c, threads=1, series=tmp_path / "bump.npz")
     assert c.trim and c.settle_cache  # the caller's case is left as it was
+    saved = np.load(tmp_path / "bump.npz")
+    assert list(saved["names"]) == ["g"] and saved["whole"].shape == saved["economised"].shape
+    assert np.nanmax(np.abs(saved["whole"] - saved["economised"])) == pytest.approx(row.gauge_diff_over_h * c.depth)
     assert row.particles < 0.5 * row.particles_whole and row.saved > 0.5
     assert row.whole == (0.0, 3.0) and 0 < row.modelled[0] < row.modelled[1] < 3.0
     assert row.peak_over_h > 0.02  # the bump's wave reaches the gauge (measured 0.052 h)
