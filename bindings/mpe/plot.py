@@ -147,8 +147,9 @@ def snapshot(run, path, *, frame=-1, field="velocity", window=None, size=None, c
              cmap="viridis"):
     """A PNG of one frame: fluid particles coloured by `field` (velocity
     magnitude, pressure, number_density or free_surface), solid particles
-    grey, water the scene economy froze pale blue. `window` = (x0, x1) in m crops to part of the flume; `size` =
-    (width, height) in pixels (default 1600 wide, height from the aspect);
+    grey, water the scene economy froze pale blue. `window` = (x0, x1) in m
+    crops to part of the flume; `size` = (width, height) in pixels (default
+    1600 wide, height from the aspect);
     `clim` = (low, high) fixes the colour range. Returns the path."""
     import pyvista as pv
 

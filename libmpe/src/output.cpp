@@ -145,9 +145,9 @@ void VtkSeries::write(const Particles& p, double time, std::span<const std::uint
       vtkNew<vtkUnsignedCharArray> a;
       a->SetName("kind");
       a->SetNumberOfValues(n);
-      const bool any_frozen = frozen.size() == p.size();
+      const bool flagged = frozen.size() == p.size();
       for (vtkIdType i = 0; i < n; ++i)
-        a->SetValue(i, any_frozen && frozen[i] ? kFrozenCode : static_cast<unsigned char>(p.kind[i]));
+        a->SetValue(i, flagged && frozen[i] ? kFrozenCode : static_cast<unsigned char>(p.kind[i]));
       pd->AddArray(a);
       // The code -> name table travels with the data: kind_names[code].
       vtkNew<vtkStringArray> names;
