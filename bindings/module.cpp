@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <span>
 
 #include "mpe/boundary.hpp"
 #include "mpe/case_file.hpp"
@@ -96,10 +97,14 @@ py::list entries() {
 
 // A read-only numpy view of a particle array; `owner` keeps the memory alive.
 template <class T>
-py::array view(const std::vector<T>& v, py::handle owner) {
+py::array view(std::span<const T> v, py::handle owner) {
   py::array a(py::dtype::of<T>(), {static_cast<py::ssize_t>(v.size())}, {sizeof(T)}, v.data(), owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
+}
+template <class T>
+py::array view(const std::vector<T>& v, py::handle owner) {
+  return view(std::span<const T>(v), owner);
 }
 py::array view(const std::vector<Vec2>& v, py::handle owner) {
   py::array a(py::dtype::of<double>(), {static_cast<py::ssize_t>(v.size()), py::ssize_t{2}},
@@ -377,10 +382,7 @@ PYBIND11_MODULE(_core, m) {
         return view(bytes, self);
       }, "(N,) uint8 view: 0 fluid, 1 wall, 2 dummy, 3 msd (frozen water: the wall or dummy it acts as)")
       .def_property_readonly("frozen", [](py::object self) {
-        const auto f = self.cast<const Simulation&>().solver.frozen();
-        py::array a(py::dtype::of<std::uint8_t>(), {static_cast<py::ssize_t>(f.size())}, {1}, f.data(), self);
-        py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-        return a;
+        return view(self.cast<const Simulation&>().solver.frozen(), self);
       }, "(N,) uint8 view, 1 for water the scene economy froze (scene.freeze); frames write it as kind 4")
       .def_property_readonly("free_surface", [](py::object self) {
         return view(self.cast<const Simulation&>().solver.particles().free_surface, self);

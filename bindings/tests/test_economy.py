@@ -8,14 +8,22 @@ import mpe
 from mpe import economy
 
 
-def bump_case():
+def tank_with_bump(name, depth, l0, length, bump_x, chord, height, speed, gauge_x, t_end):
+    """A flat tank with walls twice the depth high, a semi-ellipse sliding from
+    bump_x at `speed`, and one gauge "g"."""
     c = mpe.Case()
-    c.name = "bump"
-    c.depth, c.l0 = 0.04, 0.004
-    c.add_tank(0.0, 3.0, 0.08)
-    c.add_body(0.5, "semi_ellipse", {"length": 0.049, "height": 0.0065}, "instantaneous", {"speed": 0.4})
-    c.add_gauge("g", 0.6)
-    c.t_end, c.settle_time = 0.15, 0.02
+    c.name = name
+    c.depth, c.l0 = depth, l0
+    c.add_tank(0.0, length, 2 * depth)
+    c.add_body(bump_x, "semi_ellipse", {"length": chord, "height": height}, "instantaneous", {"speed": speed})
+    c.add_gauge("g", gauge_x)
+    c.t_end = t_end
+    return c
+
+
+def bump_case():
+    c = tank_with_bump("bump", 0.04, 0.004, 3.0, 0.5, 0.049, 0.0065, 0.4, 0.6, 0.15)
+    c.settle_time = 0.02
     return c
 
 
@@ -49,13 +57,8 @@ def test_unknown_cases_are_refused_with_the_choices():
 def test_frozen_water_is_flagged_live_and_in_the_frames(tmp_path):
     """The long tank of tests/test_economy.cpp: water the gauge no longer
     needs freezes; sim.frozen flags it and the frames write it as kind 4."""
-    c = mpe.Case()
-    c.name = "long_tank"
-    c.depth, c.l0 = 0.1, 0.02
-    c.add_tank(0.0, 10.0, 0.2)
-    c.add_body(3.0, "semi_ellipse", {"length": 0.2, "height": 0.03}, "instantaneous", {"speed": 0.5})
-    c.add_gauge("g", 5.0)
-    c.t_end, c.settle_time, c.start = 2.0, 0.0, "lattice"
+    c = tank_with_bump("long_tank", 0.1, 0.02, 10.0, 3.0, 0.2, 0.03, 0.5, 5.0, 2.0)
+    c.settle_time, c.start = 0.0, "lattice"
     c.output_interval = c.t_end
     plan = mpe.plan_economy(c)["freezes"]
     assert len(plan) >= 2
