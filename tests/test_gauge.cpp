@@ -142,6 +142,34 @@ TEST_CASE("gauge ignores non-surface and non-fluid particles", "[gauge]") {
   CHECK_FALSE(mpe::WaveGauge("g", 1.0, l0).level(q).has_value());
 }
 
+TEST_CASE("a splash above the water reads as the water under it", "[gauge]") {
+  // A droplet, a pair and a spray (particles 2 l0 apart) in the air over the
+  // gauge, flagged as surface as the detector flags them: the kernel never
+  // fills to half there, so the reading is the water's. (A reading of the
+  // droplet would be its height plus l0/2: a wave that is not there. A row
+  // l0 apart fills to 0.57 at its centres: it is water, a jet, and is read.)
+  const double xg = x0 + 9.3 * l0;
+  const double expected = *mpe::WaveGauge("g", xg, l0).level(sloping_surface());
+  CHECK(std::abs(expected - surface(xg)) < 0.006 * l0);
+  for (double above : {4.0, 10.0, 40.0}) {
+    const double y = surface(xg) + above * l0;
+    mpe::Particles drop = sloping_surface(), pair = sloping_surface(), spray = sloping_surface();
+    auto splash = [](mpe::Particles& p, mpe::Vec2 r) {
+      p.add(r, mpe::Kind::fluid, -1, l0 * l0);
+      p.free_surface.back() = 1;
+    };
+    splash(drop, {xg - 0.4 * l0, y});
+    splash(pair, {xg - 0.5 * l0, y});
+    splash(pair, {xg + 0.6 * l0, y + 0.3 * l0});
+    for (int k = -3; k <= 3; ++k) splash(spray, {xg + 2 * k * l0, y});
+    for (mpe::Particles* p : {&drop, &pair, &spray}) {
+      const auto level = mpe::WaveGauge("g", xg, l0).level(*p);
+      REQUIRE(level.has_value());
+      CHECK(std::abs(*level - expected) < 1e-9);
+    }
+  }
+}
+
 namespace {
 
 // A flat surface whose rows are squeezed to a spacing sx and stretched to

@@ -77,26 +77,37 @@ std::optional<double> WaveGauge::level_of(const Particles& p, Visit each) const 
   // 0.5 h, 0.6 l0 along and 1.8 l0 across: the water stands 0.9 l0 above
   // the top centres). Particles keep their volume, not their spacing.
   const double hk = 1.3 * l0_, reach = 2 * hk;  // levels() relies on reach = 2.6 l0
+  // The whole column under the window, by height: a splash or a jet above
+  // the water must not hide the surface below it.
   near_.clear();
   each([&](std::size_t i) {
     if (p.kind[i] != Kind::fluid || p.volume[i] <= 0) return;
     const Vec2& r = p.position[i];
-    if (std::abs(r.x() - x_) < reach && r.y() > top - l0_ - reach) near_.push_back({r, p.volume[i]});
+    if (std::abs(r.x() - x_) < reach) near_.push_back({r, p.volume[i]});
   });
+  if (near_.empty()) return top + 0.5 * l0_;  // surface particles without volumes
+  std::sort(near_.begin(), near_.end(), [](const auto& a, const auto& b) { return a.first.y() < b.first.y(); });
   auto fill = [&](double y) {
+    auto j = std::lower_bound(near_.begin(), near_.end(), y - reach,
+                              [](const auto& a, double v) { return a.first.y() < v; });
     double sum = 0;
-    for (const auto& [r, v] : near_) sum += v * wendland((r - Vec2(x_, y)).squaredNorm(), hk);
+    for (; j != near_.end() && j->first.y() < y + reach; ++j)
+      sum += j->second * wendland((j->first - Vec2(x_, y)).squaredNorm(), hk);
     return sum;
   };
-  // Down from above the water, the first height at which the fill reaches 1/2.
+  // Down from above the highest surface particle, the first height at which
+  // the fill reaches 1/2. A droplet or a sheet thinner than the kernel never
+  // fills to half, so the descent passes it to the water underneath.
   const double step = 0.25 * l0_;
   double hi = top + 3 * l0_;
   while (fill(hi) >= 0.5 && hi < top + 12 * l0_) hi += l0_;  // a steep face beside the gauge
   double lo = hi - step;
+  const double bottom = near_.front().first.y() - reach;
   while (fill(lo) < 0.5) {
     hi = lo, lo -= step;
-    // Water thinner than the kernel (a jet, a film): the rest state's half spacing.
-    if (lo < top - l0_) return top + 0.5 * l0_;
+    // No water thicker than the kernel (a jet, a film on a dry bed): the
+    // top centres, plus the rest state's half spacing.
+    if (lo < bottom) return top + 0.5 * l0_;
   }
   for (int it = 0; it < 30; ++it) {
     const double mid = 0.5 * (lo + hi);

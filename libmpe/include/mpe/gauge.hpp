@@ -2,8 +2,9 @@
 // Wave gauges (method.md §9): the surface height at x_g, where the water's
 // volume, smoothed by a kernel of a few spacings, falls to half (as a gauge
 // of DualSPHysics reads its mass), found above the highest surface fluid
-// particle on each side within 2 l0. A gauge that cannot read says so (no
-// value), never invents one.
+// particle on each side within 2 l0 and below any droplet or sheet too thin
+// to fill the kernel to half (a splash reads as the water under it). A gauge
+// that cannot read says so (no value), never invents one.
 //
 // The top particles' centres alone, plus the rest state's half spacing l0/2,
 // read the crest of a solitary wave of 0.5 h 3 % low at l0 = h/20 (its rows
