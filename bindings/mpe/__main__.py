@@ -136,7 +136,7 @@ def _economy(args) -> int:
     from . import economy
 
     rows = economy.run(coarse=args.coarse, cases=args.cases, threads=args.threads, docs=args.docs,
-                       source=Path(args.source), out=Path(args.out))
+                       source=Path(args.source), out=Path(args.out), control=args.control)
     if args.docs:
         print(f"written: {Path(args.docs) / ('economy_' + ('coarse' if args.coarse else 'paper') + '.md')}")
     return 0 if rows else 2
@@ -228,6 +228,9 @@ def main(argv=None) -> int:
     e.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
     e.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
     e.add_argument("--out", default="out", help="OUT/economy_<level>/CASE.npz: both gauge series (default: out)")
+    e.add_argument("--control", action="store_true",
+                   help="also run each whole scene with g changed by 1e-13: how far its gauges part from "
+                        "themselves where the flow does not repeat (a third run)")
     e.set_defaults(func=_economy)
     args = parser.parse_args(argv)
     try:

@@ -29,10 +29,14 @@ def bump_case():
 
 def test_compare_runs_both_scenes_and_the_docs_keep_other_rows(tmp_path):
     c = bump_case()
-    row = economy.compare(c, threads=1, series=tmp_path / "bump.npz")
-    assert c.trim and c.settle_cache  # the caller's case is left as it was
+    g = c.g
+    row = economy.compare(c, threads=1, series=tmp_path / "bump.npz", control=True)
+    assert c.trim and c.settle_cache and c.g == g  # the caller's case is left as it was
     saved = np.load(tmp_path / "bump.npz")
     assert list(saved["names"]) == ["g"] and saved["whole"].shape == saved["economised"].shape
+    # The rounding control: a flow that does not break repeats itself under
+    # a change of g of 1e-13 (its gauges part by rounding, not by waves).
+    assert saved["control"].shape[1] == 1 and 0 <= row.control_diff_over_h < 1e-6
     assert np.nanmax(np.abs(saved["whole"] - saved["economised"])) == pytest.approx(row.gauge_diff_over_h * c.depth)
     assert row.particles < 0.5 * row.particles_whole and row.saved > 0.5
     assert row.whole == (0.0, 3.0) and 0 < row.modelled[0] < row.modelled[1] < 3.0
@@ -46,7 +50,8 @@ def test_compare_runs_both_scenes_and_the_docs_keep_other_rows(tmp_path):
     kept = json.loads((tmp_path / "economy_paper.json").read_text())
     assert [r["name"] for r in kept] == ["lee_fr101", "bump"]
     text = (tmp_path / "economy_paper.md").read_text()
-    assert "lee_fr101 at before" in text and "| bump |" in text
+    assert "lee_fr101 at before" in text and "| bump |" in text and "rounding control" in text
+    assert f"| {row.control_diff_over_h:.1e} |" in text  # the other row has none: a dash
 
 
 def test_unknown_cases_are_refused_with_the_choices():
