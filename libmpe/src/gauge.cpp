@@ -96,8 +96,8 @@ std::optional<double> WaveGauge::level_of(const Particles& p, Visit each) const 
     return sum;
   };
   // Down from above the highest surface particle, the first height at which
-  // the fill reaches 1/2. A droplet or a sheet thinner than the kernel never
-  // fills to half, so the descent passes it to the water underneath.
+  // the fill reaches 1/2. A droplet or a spray never fills to half, so the
+  // descent passes it to the water underneath (a row l0 apart fills to 0.57).
   const double step = 0.25 * l0_;
   double hi = top + 3 * l0_;
   while (fill(hi) >= 0.5 && hi < top + 12 * l0_) hi += l0_;  // a steep face beside the gauge
