@@ -1,12 +1,14 @@
 """Scene economy, measured: each case run whole (scene.trim = false) and
 economised (the default), their cost and how far their gauges differ.
 
-  python -m mpe economy [--coarse] [--docs docs] [--threads N]
+  python -m mpe economy [--coarse] [--docs docs] [--threads N] [--control]
 
-writes docs/economy.md: per case the particles, particle-steps and wall time
-of both scenes, the modelled x-range, and the largest gauge difference / h
-over the whole run, against the issue's aims (40 % fewer particle-steps on
-the paper's set-ups, every gauge within 0.005 h).
+writes docs/economy_<level>.md: per case the particles, particle-steps and
+wall time of both scenes, the modelled x-range, and the largest gauge
+difference / h over the whole run, against the issue's aims (40 % fewer
+particle-steps on the paper's set-ups, every gauge within 0.005 h); with
+--control, also how far the whole scene's gauges part from themselves
+under a change of g of the size of rounding.
 """
 from __future__ import annotations
 
