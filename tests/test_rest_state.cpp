@@ -1,6 +1,8 @@
 // Water that nothing forces stays at rest, at its depth (the accuracy issue's
-// rest state): a flat tank, a stationary rigid semi-ellipse and a stationary
-// deforming Gaussian, each at two depths, held for 2 s with the defaults.
+// rest state): a flat tank (the shipped still-water tank of method.md §11,
+// cases/still_water.toml, and a shallower one), a stationary rigid
+// semi-ellipse and a stationary deforming Gaussian, each at two depths, held
+// for 2 s with the defaults.
 // Gauges read eta from the still-water level h (no reading of their own at
 // t = 0 is subtracted), so an offset of the start shows as well as a drift.
 #include <catch2/catch.hpp>
@@ -10,6 +12,7 @@
 #include <string>
 
 #include "mpe/case.hpp"
+#include "mpe/case_file.hpp"
 #include "mpe/diagnostics.hpp"
 #include "mpe/gauge.hpp"
 #include "mpe/solver.hpp"
@@ -52,13 +55,13 @@ double bed_layer_pressure(const Particles& p, double l0, double x0, double x1, F
   return sum / expected;
 }
 
-Rest hold(const std::string& scene, double depth) {
+Rest hold(const std::string& scene, double depth, double length = 0.3) {
   Case c;
   c.depth = depth;
   c.l0 = 0.002;
   // The Gaussian widens with depth: at h = 0.05 m a 0.3 m tank would cut it
   // 0.36 l0 high at the walls, which the scene refuses (scene.cpp).
-  const double length = scene == "gauss" ? std::max(0.3, 8.4 * depth) : 0.3;
+  if (scene == "gauss") length = std::max(length, 8.4 * depth);
   c.add_tank(0.0, length, 2 * depth);
   if (scene != "flat") {
     BodySpec b;
@@ -125,6 +128,8 @@ Rest hold(const std::string& scene, double depth) {
 // at 0.3 h / c) in brackets:
 //   flat tank:   |eta| 0.006 / 0.004 l0 (0.016 / 0.020), vrms 0.0001 / 0.0001,
 //                vmax 0.0010 / 0.0006 (0.0132 / 0.0086), bed 0.71 / 0.44 %;
+//                the shipped tank (h = 0.04 m, 0.5 m long), which replaced
+//                the 0.05 m one: 0.009 l0, 0.0001, 0.0007, 0.54 %;
 //   semi-ellipse: 0.031 / 0.045 l0 (0.068 / 0.068), vrms 0.0006 / 0.0005,
 //                vmax 0.0039 / 0.0021 (0.0197 / 0.0109), bed 0.91 / 0.60 %;
 //   Gaussian:    0.038 / 0.028 l0 (0.039 / 0.061), vrms 0.0008 / 0.0007
@@ -139,8 +144,14 @@ static void check_targets(const Rest& r) {
   CHECK(r.bed <= 0.01);
 }
 
-TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest]") {
-  for (double depth : {0.03, 0.05}) check_targets(hold("flat", depth));
+TEST_CASE("a flat tank stays at rest at its depth", "[physics][rest][still]") {
+  // The shipped tank, 0.5 m x 0.04 m (5000 fluid particles), then 0.3 m x 0.03 m.
+  const Case shipped = load_case(std::string(MPE_SOURCE_DIR) + "/cases/still_water.toml");
+  REQUIRE(shipped.l0 == 0.002);  // hold's spacing
+  REQUIRE(shipped.fluid.size() == 1);
+  REQUIRE(shipped.fluid.front().x0 == 0.0);
+  check_targets(hold("flat", shipped.depth, shipped.fluid.front().x1));
+  check_targets(hold("flat", 0.03));
 }
 
 TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics][rest]") {
