@@ -108,12 +108,15 @@ TEST_CASE("instantaneous and ramped translating MSDs make the same waves once cr
 }
 
 TEST_CASE("Lee Fr = 1.01: an elevation wave leads the bump and outruns it", "[physics][lee]") {
-  // Paper resolution (l0 = 0.002 m, bump 3.25 l0 tall), flume cut to 2 m.
+  // Paper resolution (l0 = 0.002 m, bump 3.25 l0 tall), flume cut to 1.8 m,
+  // 0.2 m of it behind the bump: a wave reflected there never catches up.
+  // The crest keeps pace with the bump until about 0.8 s (0.6-1.0 s: 0.633
+  // m/s, the bump's speed), then draws ahead (0.8-1.4 s: 0.652 m/s, 0.276 h).
   Case c;
   c.depth = 0.04;
   c.l0 = 0.002;
-  c.add_tank(0.0, 2.0, 0.08);
-  const double U = 1.01 * std::sqrt(c.g * c.depth), x0 = 0.4;
+  c.add_tank(0.0, 1.8, 0.08);
+  const double U = 1.01 * std::sqrt(c.g * c.depth), x0 = 0.2;
   BodySpec b;
   b.x_center = x0;
   b.shape = {"semi_ellipse", Params("body.0.shape").set("length", 0.049).set("height", 0.0065)};
