@@ -55,7 +55,8 @@ double bed_layer_pressure(const Particles& p, double l0, double x0, double x1, F
   return sum / expected;
 }
 
-Rest hold(const std::string& scene, double depth, double length = 0.3) {
+// The scene of hold() below.
+Case rest_case(const std::string& scene, double depth, double length) {
   Case c;
   c.depth = depth;
   c.l0 = 0.002;
@@ -78,7 +79,21 @@ Rest hold(const std::string& scene, double depth, double length = 0.3) {
   }
   for (double f : {0.1, 0.3, 0.45, 0.5, 0.55, 0.7, 0.9})
     c.gauges.push_back({"x" + std::to_string(f), f * length});  // names are unique (Case::validate)
-  Solver s(c);
+  return c;
+}
+
+// The relaxation's progress polls (one every 32 steps): how many steps it took.
+RelaxationPoll counting(int& polls) {
+  return [&polls](double, double) { return ++polls, true; };
+}
+
+Rest hold(const std::string& scene, double depth, double length = 0.3, double settle_courant = 0,
+          int* polls = nullptr) {
+  Case c = rest_case(scene, depth, length);
+  if (scene == "gauss") length = std::max(length, 8.4 * depth);
+  c.settle_courant = settle_courant;
+  if (polls) c.settle_cache = false;  // relaxed here, not read back
+  Solver s(c, polls ? counting(*polls) : RelaxationPoll{});
   const auto gauges = make_gauges(c, s.gauge_offset());
   // The pressure the bed carries, that of the depth over it (the layer stands
   // for the bed's surface, as the extrapolated wall pressure of method.md §8 reads it).
@@ -160,4 +175,22 @@ TEST_CASE("water over a stationary rigid semi-ellipse stays at rest", "[physics]
 
 TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics][rest]") {
   for (double depth : {0.03, 0.05}) check_targets(hold("gauss", depth));
+}
+
+// scene.settle_courant: the relaxation at c dt / l0 = 0.5 but its last 3
+// damping times (the run's 0.3) takes (17 * 0.3 / 0.5 + 3) / 20 = 0.66 of
+// the steps, and the water it hands the run is as much at rest (measured:
+// 104 polls against 157; |eta| 0.006 l0, vmax 0.0010 sqrt(gh), bed 0.69 %,
+// against 0.006 l0, 0.0010 and 0.71 % at the run's step).
+TEST_CASE("a relaxation at a larger step takes a third fewer steps and leaves the water as much at rest",
+          "[physics][rest]") {
+  int run_step = 0, larger = 0;
+  {
+    Case c = rest_case("flat", 0.03, 0.3);
+    c.settle_cache = false;
+    Solver s(c, counting(run_step));
+  }
+  check_targets(hold("flat", 0.03, 0.3, 0.5, &larger));
+  std::printf("relaxation polls: %d at the run's step, %d at settle_courant = 0.5\n", run_step, larger);
+  CHECK(larger == Approx(0.66 * run_step).epsilon(0.05));
 }

@@ -11,7 +11,7 @@ import re
 import mpe
 
 NUMBERS = ["rho", "nu", "g", "gamma", "sound_speed_factor", "min_pressure_weight", "depth", "l0",
-           "re_over_l0", "dt", "courant", "skin_over_l0", "settle_damping", "t_end", "output_interval",
+           "re_over_l0", "dt", "courant", "skin_over_l0", "settle_damping", "settle_courant", "t_end", "output_interval",
            "gauge_interval", "checkpoint_interval", "checkpoint_wall_interval",
            "monitor_max_compression", "monitor_min_pair_distance"]
 TEXTS = ["name", "momentum_density", "scheme", "lattice", "start"]

@@ -78,6 +78,7 @@ void Case::validate() const {
   else if (!std::isfinite(settle_time)) throw CaseError("'scene.settle_time' must be a number (< 0: auto)");
   if (settle_damping > 0) in_range("scene.settle_damping", settle_damping, 0, 100, true);
   else if (!(settle_damping < 0)) throw CaseError("'scene.settle_damping' must be > 0 s (< 0: auto)");
+  in_range("scene.settle_courant", settle_courant, 0, 1, false, true);  // 0: the run's step
   if (fluid.empty()) throw CaseError("the scene has no fluid region ('scene.fluid' or 'scene.tank')");
   auto rect = [&](const std::string& key, const Rect& r) {
     for (double v : {r.x0, r.x1, r.y0, r.y1})

@@ -22,6 +22,8 @@
 //   start = "hydrostatic"         # "hydrostatic" | "lattice"
 //   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 20 sqrt(h / g)
 //   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": sqrt(h / g)
+//   settle_courant = 0            # c dt / l0 of its steps but the last 3 damping times, [0, 1);
+//                                 #   0: the run's step (README, "The rest state")
 //   settle_cache = true           # read the relaxed state back from the cache when the
 //                                 #   same scene was relaxed before (MPE_CACHE_DIR)
 //   trim = true                   # with gauges: build only the water that can reach them
@@ -288,7 +290,7 @@ void read_physics(const toml::table& t, Case& c) {
 void read_scene(const toml::table& t, Case& c) {
   Params p = fixed_section(t, "scene",
                            {"depth", "l0", "re_over_l0", "lattice", "start", "settle_time", "settle_damping",
-                            "settle_cache", "trim", "freeze", "keep"},
+                            "settle_courant", "settle_cache", "trim", "freeze", "keep"},
                            {"tank", "fluid", "wall"});
   c.depth = ranged(p, "depth", std::nullopt, 0, kBig, true, false);
   // At least four particles over the depth, or there is no interior at all.
@@ -305,6 +307,7 @@ void read_scene(const toml::table& t, Case& c) {
   if (!automatic("settle_time")) c.settle_time = p.number("settle_time", c.settle_time, 0, 100);
   if (!automatic("settle_damping") && p.has("settle_damping"))
     c.settle_damping = ranged(p, "settle_damping", std::nullopt, 0, 100, true, false);
+  c.settle_courant = ranged(p, "settle_courant", c.settle_courant, 0, 1, false, true);
   c.settle_cache = p.flag("settle_cache", c.settle_cache);
   c.trim = p.flag("trim", c.trim);
   c.freeze = p.flag("freeze", c.freeze);

@@ -60,7 +60,7 @@ fs::path Solver::relaxation_file() const {
   const Case& c = case_;
   h.text(c.numerics_key());
   for (double x : {c.rho, c.nu, c.g, c.sound_speed_factor, c.depth, c.l0, context_.sound_speed, dt_, settle_time_,
-                   settle_damping_})
+                   settle_damping_, case_.settle_courant})
     h.number(x);
   for (const BodySpec& b : c.bodies) {
     h.text(b.mode);
@@ -135,7 +135,7 @@ void Solver::relax(const RelaxationPoll& poll) {
     relaxed_from_cache_ = true;
     return;
   }
-  settle(settle_time_, settle_damping_, poll);
+  settle(settle_time_, settle_damping_, poll, case_.settle_courant);
   if (!file.empty()) save_relaxed(file);
 }
 

@@ -443,11 +443,16 @@ double Solver::row_compression(double ratio) const {
 // 13 h long), so the fill's small imbalances (at the bed, the walls and the
 // top rows, where the lattice sums are one-sided) and the gravity modes
 // they ring die out without ringing on; then the clock is reset and the
-// velocities zeroed.
-void Solver::settle(double duration, double tau, const RelaxationPoll& poll) {
-  const double keep = std::exp(-dt_ / tau);
+// velocities zeroed. courant > 0: steps of c dt / l0 = courant until the
+// last 3 tau, which are the run's own (Case::settle_courant).
+void Solver::settle(double duration, double tau, const RelaxationPoll& poll, double courant) {
+  const double run_dt = dt_;
+  const double fast_dt = courant > 0 ? std::min(courant * case_.l0 / context_.sound_speed, 0.9 * dt_limit_) : run_dt;
+  const double fast_until = duration - 3 * tau;
   damping_ = true;
   while (time_ < duration) {
+    dt_ = time_ < fast_until ? fast_dt : run_dt;
+    const double keep = std::exp(-dt_ / tau);
     if (poll && steps_ % 32 == 0 && !poll(time_, duration)) {
       char at[96];
       std::snprintf(at, sizeof at, " (%.3g of %.3g s relaxed)", time_, duration);
@@ -458,6 +463,7 @@ void Solver::settle(double duration, double tau, const RelaxationPoll& poll) {
       if (particles_.kind[i] == Kind::fluid) particles_.velocity[i] *= keep;
   }
   damping_ = false;
+  dt_ = run_dt;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     if (particles_.kind[i] == Kind::fluid) particles_.velocity[i].setZero();
   time_ = 0;

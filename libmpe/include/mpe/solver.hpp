@@ -146,7 +146,7 @@ class Solver {
   };
   void fill_column(double y_base, double y_lo, double y_hi, double min_volume, std::vector<Cell>& cells) const;
   double row_compression(double ratio) const;
-  void settle(double duration, double tau, const RelaxationPoll& poll = {});
+  void settle(double duration, double tau, const RelaxationPoll& poll = {}, double courant = 0);
   void relax(const RelaxationPoll& poll);  // settle(), or its cached result (relaxation_cache.cpp)
   std::filesystem::path relaxation_file() const;
   bool load_relaxed(const std::filesystem::path& file);
