@@ -90,7 +90,7 @@ RelaxationPoll counting(int& polls) {
 Rest hold(const std::string& scene, double depth, double length = 0.3, double settle_courant = 0,
           int* polls = nullptr) {
   Case c = rest_case(scene, depth, length);
-  if (scene == "gauss") length = std::max(length, 8.4 * depth);
+  length = c.fluid.front().x1;  // the tank from x = 0, widened for the Gaussian
   c.settle_courant = settle_courant;
   if (polls) c.settle_cache = false;  // relaxed here, not read back
   Solver s(c, polls ? counting(*polls) : RelaxationPoll{});
