@@ -12,6 +12,7 @@
 
 #include "mpe/bed_shape.hpp"
 #include "mpe/operators.hpp"
+#include "mpe/pack.hpp"
 #include "mpe/seabed_motion.hpp"
 
 namespace mpe {
@@ -19,6 +20,18 @@ namespace mpe {
 namespace {
 
 constexpr int kDim = 2;
+
+// The viscosity pass's sums over a particle's pairs, in four lanes (pack::d4) or one.
+template <class T>
+struct ViscositySums {
+  T sx{}, sy{}, px{}, py{}, gxx{}, gxy{}, gyx{}, gyy{}, dxx{}, dxy{}, dyy{}, count{};
+  void add(const ViscositySums<pack::d4>& o) {  // the lanes in a fixed order
+    for (auto [mine, theirs] : {std::pair{&sx, &o.sx}, {&sy, &o.sy}, {&px, &o.px}, {&py, &o.py},
+                                {&gxx, &o.gxx}, {&gxy, &o.gxy}, {&gyx, &o.gyx}, {&gyy, &o.gyy},
+                                {&dxx, &o.dxx}, {&dxy, &o.dxy}, {&dyy, &o.dyy}, {&count, &o.count}})
+      *mine += pack::sum(*theirs);
+  }
+};
 
 std::string fmt(double x) { return to_string(Params::Value(x)); }
 
@@ -374,30 +387,56 @@ void Solver::viscosity_pass() {
       continue;
     }
     const double xi = r[i].x(), yi = r[i].y(), ui = v[i].x(), wi = v[i].y();
-    double sx = 0, sy = 0, px = 0, py = 0;
-    VelocityGradientSum grad;  // for the stabilisers, over fluid pairs
-    for (int j : cut_to_support(particles_.position, i)) {
-      const double x = r[j].x() - xi, y = r[j].y() - yi, du = v[j].x() - ui, dw = v[j].y() - wi;
-      const double d2 = x * x + y * y, w = w2(d2);
-      sx += du * w, sy += dw * w;
-      if constexpr (Gradient && Fused) {
-        // One division for both: 1 / (r^2 (r^2 + eps)), and 1 / r^2 from it.
-        const double inv = 1.0 / (d2 * (d2 + pv.eps)), inv_d2 = (d2 + pv.eps) * inv;
-        if (kind[j] == Kind::fluid) grad.add_scaled(Vec2(x, y), w * inv_d2, Vec2(du, dw));
-        if (pv.with[static_cast<int>(kind[j])]) {
-          const double f = pv.factor(du * x + dw * y, w * inv);
-          px += f * x, py += f * y;
-        }
-      } else if constexpr (Gradient) {
-        if (kind[j] == Kind::fluid) grad.add(Vec2(x, y), d2, w, Vec2(du, dw));
+    // One pair's terms, for four pairs (pack::d4) or one (double) at a time.
+    auto add = [&](auto& s, auto x, auto y, auto du, auto dw, auto w, auto fluid, auto with) {
+      using T = decltype(x);
+      const T d2 = x * x + y * y;
+      s.sx += du * w, s.sy += dw * w;
+      T w_r2 = w / d2, w_q = T{};  // w / r^2 for the gradient, w / (r^2 (r^2 + eps)) for the pairs
+      if constexpr (Gradient && Fused) {  // one division for both
+        w_q = w / (d2 * (d2 + pv.eps)), w_r2 = (d2 + pv.eps) * w_q;
       } else if constexpr (Fused) {
-        if (pv.with[static_cast<int>(kind[j])]) {
-          const double f = pv.factor(du * x + dw * y, w / (d2 * (d2 + pv.eps)));
-          px += f * x, py += f * y;
-        }
+        w_q = w / (d2 * (d2 + pv.eps));
       }
+      if constexpr (Gradient) {  // for the stabilisers, over fluid pairs
+        const T ex = fluid * w_r2 * x, ey = fluid * w_r2 * y;
+        s.gxx += du * ex, s.gxy += du * ey, s.gyx += dw * ex, s.gyy += dw * ey;
+        s.dxx += ex * x, s.dxy += ex * y, s.dyy += ey * y;
+        s.count += fluid;
+      }
+      if constexpr (Fused) {
+        const T vr = du * x + dw * y;
+        const T f = with * (pv.all_pairs ? vr : pack::min(vr, T{})) * w_q;
+        s.px += f * x, s.py += f * y;
+      }
+    };
+    const std::span<const int> list = cut_to_support(particles_.position, i);
+    const int* const nb = list.data();
+    const int m = static_cast<int>(list.size());
+    const auto is_fluid = [kind](int j) { return kind[j] == Kind::fluid; };
+    const auto with = [kind, &pv](int j) { return pv.with[static_cast<int>(kind[j])]; };
+    ViscositySums<pack::d4> s4;
+    ViscositySums<double> s;
+    int k = 0;
+    for (; k + 4 <= m; k += 4) {
+      const int a = nb[k], b = nb[k + 1], c = nb[k + 2], d = nb[k + 3];
+      pack::d4 x, y, du, dw;
+      pack::load2(r[a].data(), r[b].data(), r[c].data(), r[d].data(), x, y);
+      pack::load2(v[a].data(), v[b].data(), v[c].data(), v[d].data(), du, dw);
+      x -= xi, y -= yi, du -= ui, dw -= wi;
+      add(s4, x, y, du, dw, pack::weight(w2, x * x + y * y), pack::where(is_fluid, a, b, c, d),
+          pack::where(with, a, b, c, d));
     }
-    accel[i] = Vec2(nu_lap * sx + pv_scale * px, nu_lap * sy + gy + pv_scale * py);
+    for (; k < m; ++k) {
+      const int j = nb[k];
+      const double x = r[j].x() - xi, y = r[j].y() - yi;
+      add(s, x, y, v[j].x() - ui, v[j].y() - wi, w2(x * x + y * y), is_fluid(j) ? 1.0 : 0.0, with(j) ? 1.0 : 0.0);
+    }
+    s.add(s4);
+    accel[i] = Vec2(nu_lap * s.sx + pv_scale * s.px, nu_lap * s.sy + gy + pv_scale * s.py);
+    VelocityGradientSum grad;
+    grad.gxx = s.gxx, grad.gxy = s.gxy, grad.gyx = s.gyx, grad.gyy = s.gyy;
+    grad.dxx = s.dxx, grad.dxy = s.dxy, grad.dyy = s.dyy, grad.count = static_cast<int>(s.count);
     if (Gradient) velocity_gradient[i] = grad.gradient(lattice_.n0);
   }
 }
@@ -422,11 +461,28 @@ void Solver::pressure_at_predicted(bool evolve) {
     if (particles_.kind[i] == Kind::dummy) near_.count[i] = 0;
     else {
       const double xi = rs[i].x(), yi = rs[i].y();
-      for (int j : cut_to_support(r_star_, i)) {
+      const std::span<const int> list = cut_to_support(r_star_, i);
+      const int* const nb = list.data();
+      const int m = static_cast<int>(list.size());
+      pack::d4 sum4{}, d2_min4 = pack::splat(re2);
+      int k = 0;
+      for (; k + 4 <= m; k += 4) {  // four at a time (pack.hpp)
+        const int a = nb[k], b = nb[k + 1], c = nb[k + 2], d = nb[k + 3];
+        pack::d4 x, y;
+        pack::load2(rs[a].data(), rs[b].data(), rs[c].data(), rs[d].data(), x, y);
+        x -= xi, y -= yi;
+        const pack::d4 d2 = x * x + y * y;
+        sum4 += pack::d4{volume[a], volume[b], volume[c], volume[d]} * pack::weight(w2, d2);
+        d2_min4 = pack::min(d2_min4, d2);
+      }
+      for (; k < m; ++k) {
+        const int j = nb[k];
         const double x = rs[j].x() - xi, y = rs[j].y() - yi, d2 = x * x + y * y;
         sum += volume[j] * w2(d2);
         d2_min = std::min(d2_min, d2);
       }
+      sum += pack::sum(sum4);
+      d2_min = std::min({d2_min, d2_min4[0], d2_min4[1], d2_min4[2], d2_min4[3]});
     }
     closest2_[i] = d2_min;
     n_star_[i] = sum * inv_l0_2;

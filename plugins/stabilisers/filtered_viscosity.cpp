@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "mpe/operators.hpp"
+#include "mpe/pack.hpp"
 #include "mpe/registry.hpp"
 #include "mpe/stabiliser.hpp"
 
@@ -58,7 +59,41 @@ class FilteredViscosity final : public Stabiliser {
       if (interior && nd[i] < n_min) continue;
       const double xi = r[i].x(), yi = r[i].y(), ui = vp[i].x(), wi = vp[i].y();
       double sx = 0, sy = 0;
-      for (int j : conf.neighbours.of(i)) {
+      const std::span<const int> list = conf.neighbours.of(i);
+      const int* const nb = list.data();
+      const int m = static_cast<int>(list.size());
+      int q = 0;
+      if (table.w && !interior) {  // four at a time (pack.hpp), 0/1 factors for the pair tests
+        using pack::d4;
+        d4 sx4{}, sy4{};
+        const d4 re2_below = pack::splat(std::nextafter(re2, 0.0));
+        const auto is_fluid = [kind](int j) { return kind[j] == Kind::fluid; };
+        for (; q + 4 <= m; q += 4) {
+          const int j0 = nb[q], j1 = nb[q + 1], j2 = nb[q + 2], j3 = nb[q + 3];
+          d4 x, y, du, dw;
+          pack::load2(r[j0].data(), r[j1].data(), r[j2].data(), r[j3].data(), x, y);
+          pack::load2(vp[j0].data(), vp[j1].data(), vp[j2].data(), vp[j3].data(), du, dw);
+          x -= xi, y -= yi, du -= ui, dw -= wi;
+          const d4 d2 = x * x + y * y;
+          const d4 fluid = pack::where(is_fluid, j0, j1, j2, j3);
+          const d4 on = (d2 < re2 ? pack::splat(1.0) : d4{}) * (noslip_ ? pack::splat(1.0) : fluid);
+          if (reconstruct_) {  // minus (G_i + G_j) r_ji / 2, fluid pairs
+            const Mat2& g = grad[i];
+            d4 g00, g10, g01, g11;  // G_j's, column-major
+            pack::load2(grad[j0].data(), grad[j1].data(), grad[j2].data(), grad[j3].data(), g00, g10);
+            pack::load2(grad[j0].data() + 2, grad[j1].data() + 2, grad[j2].data() + 2, grad[j3].data() + 2, g01,
+                        g11);
+            const d4 half = 0.5 * fluid;
+            du -= half * ((g(0, 0) + g00) * x + (g(0, 1) + g01) * y);
+            dw -= half * ((g(1, 0) + g10) * x + (g(1, 1) + g11) * y);
+          }
+          const d4 w = on * pack::weight(table, pack::min(d2, re2_below));
+          sx4 += du * w, sy4 += dw * w;
+        }
+        sx += pack::sum(sx4), sy += pack::sum(sy4);
+      }
+      for (; q < m; ++q) {
+        const int j = nb[q];
         const bool fluid = kind[j] == Kind::fluid;
         if (!fluid && !noslip_) continue;
         if (interior && fluid && nd[j] < n_min) continue;

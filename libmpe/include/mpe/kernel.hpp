@@ -20,7 +20,7 @@ class Kernel {
 
   // The hot loops' form: weight at squared distance r2 (m^2), without a sqrt
   // or a virtual call, interpolated linearly in r2 from a table that
-  // tabulate() fills (relative error below 1e-6 beyond 0.3 r_e; exact w until then).
+  // tabulate() fills (error below 1e-6 w(0.3 r_e) beyond 0.3 r_e; exact w until then).
   void tabulate();
   double w2(double r2) const {
     if (r2 >= re2_) return 0.0;

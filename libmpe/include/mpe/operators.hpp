@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "mpe/free_surface.hpp"
+#include "mpe/pack.hpp"
 
 namespace mpe {
 
@@ -88,7 +89,40 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   int count = 0;
   double spx = 0, spy = 0, sex = 0, sey = 0, dxx = 0, dxy = 0, dyy = 0;
   const Kernel::Table table = c.kernel.table();
-  for (int j : c.neighbours.of(i)) {
+  const std::span<const int> list = c.neighbours.of(i);
+  const int* const nb = list.data();
+  const int m = static_cast<int>(list.size());
+  int k = 0;
+  if (table.w) {  // four at a time (pack.hpp)
+    using pack::d4;
+    d4 p_hat4 = pack::splat(p_hat), count4{}, spx4{}, spy4{}, sex4{}, sey4{}, dxx4{}, dxy4{}, dyy4{};
+    const d4 re2_below = pack::splat(std::nextafter(re2, 0.0));
+    const auto carries = [kind](int j) { return carries_pressure(kind[j]); };
+    for (; k + 4 <= m; k += 4) {
+      const int j0 = nb[k], j1 = nb[k + 1], j2 = nb[k + 2], j3 = nb[k + 3];
+      d4 x, y;
+      pack::load2(r[j0].data(), r[j1].data(), r[j2].data(), r[j3].data(), x, y);
+      x -= xi, y -= yi;
+      const d4 r2 = x * x + y * y;
+      // Counted: within the support (not NaN) and carrying pressure.
+      const d4 on = (r2 < re2 ? pack::splat(1.0) : d4{}) * pack::where(carries, j0, j1, j2, j3);
+      const d4 vol = volume ? d4{volume[j0], volume[j1], volume[j2], volume[j3]} * inv_l0_2 : pack::splat(1.0);
+      const d4 w_r2 = on > d4{} ? pack::weight(table, pack::min(r2, re2_below)) / r2 * vol : d4{};
+      const d4 pj{pr[j0], pr[j1], pr[j2], pr[j3]};
+      p_hat4 = on > d4{} ? pack::min(p_hat4, pj) : p_hat4;
+      count4 += on;
+      const d4 ex = w_r2 * x, ey = w_r2 * y;
+      spx4 += pj * ex, spy4 += pj * ey;
+      sex4 += ex, sey4 += ey;
+      dxx4 += ex * x, dxy4 += ex * y, dyy4 += ey * y;
+    }
+    p_hat = std::min({p_hat, p_hat4[0], p_hat4[1], p_hat4[2], p_hat4[3]});
+    count += static_cast<int>(pack::sum(count4));
+    spx += pack::sum(spx4), spy += pack::sum(spy4), sex += pack::sum(sex4), sey += pack::sum(sey4);
+    dxx += pack::sum(dxx4), dxy += pack::sum(dxy4), dyy += pack::sum(dyy4);
+  }
+  for (; k < m; ++k) {
+    const int j = nb[k];
     if (!carries_pressure(kind[j])) continue;
     const double x = r[j].x() - xi, y = r[j].y() - yi, r2 = x * x + y * y;
     if (!(r2 < re2)) continue;  // (NaN too: the table needs r2 in [0, r_e^2))
