@@ -235,13 +235,30 @@ Checkpoint Solver::checkpoint() const {
 // near_ of particle i: its list cut to r < r_e at r, for the passes of one
 // configuration, made by that configuration's first pass. The others then
 // neither test the skin's pairs nor mispredict on them.
-inline std::span<const int> Solver::cut_to_support(std::span<const Vec2> r, long i) {
+[[gnu::always_inline]] inline std::span<const int> Solver::cut_to_support(std::span<const Vec2> r, long i) {
   const double re2 = context_.re * context_.re;
   int* dst = near_.index.data() + static_cast<std::size_t>(i) * near_.capacity;
   int m = 0;
   const Vec2* const rp = r.data();
   const double xi = rp[i].x(), yi = rp[i].y();
-  for (int j : neighbours_.of(i)) {  // branch-free: the skin's pairs are a fifth, at random
+  const std::span<const int> list = neighbours_.of(i);
+  const int* const nb = list.data();
+  const int count = static_cast<int>(list.size());
+  int k = 0;
+  // Branch-free: the skin's pairs are a fifth, at random. The distances four at a time (pack.hpp).
+  for (; k + 4 <= count; k += 4) {
+    const int j0 = nb[k], j1 = nb[k + 1], j2 = nb[k + 2], j3 = nb[k + 3];
+    pack::d4 x, y;
+    pack::load2(rp[j0].data(), rp[j1].data(), rp[j2].data(), rp[j3].data(), x, y);
+    x -= xi, y -= yi;
+    const auto in = x * x + y * y < re2;  // -1 or 0 in each lane
+    dst[m] = j0, m -= static_cast<int>(in[0]);
+    dst[m] = j1, m -= static_cast<int>(in[1]);
+    dst[m] = j2, m -= static_cast<int>(in[2]);
+    dst[m] = j3, m -= static_cast<int>(in[3]);
+  }
+  for (; k < count; ++k) {
+    const int j = nb[k];
     const double x = rp[j].x() - xi, y = rp[j].y() - yi;
     dst[m] = j;
     m += x * x + y * y < re2;
