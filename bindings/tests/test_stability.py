@@ -23,13 +23,16 @@ def test_the_coarse_stability_map_finds_the_default_stable_and_no_stabiliser_not
     rows = {r["variant"]: r for r in csv.DictReader(open(out / "stability.csv"))}
     assert rows["default"]["status"] == "ok" and rows["default"]["outcome"] == "survived"
     assert float(rows["default"]["t_reached"]) == pytest.approx(0.3, abs=1e-3)
-    # Measured: a pair 0.006 l0 apart at 0.238 s; the default's closest is 0.13 l0.
+    # Measured: a pair 0.006 l0 apart at 0.238 s (0.184 s since the pair loops
+    # went four at a time: round-off moves a run without a stabiliser's end,
+    # not its kind); the default's closest is 0.13-0.21 l0.
     bare = rows["no stabiliser"]
     assert bare["outcome"] == "failed" and "neighbour" in bare["cause"]
     assert float(bare["t_reached"]) < 0.3
     assert float(bare["min_pair_distance"]) < 0.02 < float(rows["default"]["min_pair_distance"])
     text = (docs / "stability.md").read_text()
-    assert "| dam_break | 0.005 m | ✓" in text and "**✗ 0.238 s** pair collapse" in text
+    assert "| dam_break | 0.005 m | ✓" in text
+    assert f"**✗ {float(bare['t_reached']):.3f} s** pair collapse" in text
     assert (docs / "stability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
