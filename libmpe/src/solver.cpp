@@ -20,6 +20,13 @@ namespace mpe {
 namespace {
 
 constexpr int kDim = 2;
+// The pair loops' share of particles per thread is taken in chunks as the
+// threads come free: frozen water (scene economy), dummies and walls cost
+// next to nothing, so equal index ranges are unequal work (a 4 m Lee run
+// waited at the loops' ends for 19 % of its time once the water behind the
+// bump froze). Each particle's result is its own: the same numbers for any
+// schedule.
+constexpr int kPairChunk = 1024;
 
 // The viscosity pass's sums over a particle's pairs, in four lanes (pack::d4) or one.
 template <class T>
@@ -395,7 +402,7 @@ void Solver::viscosity_pass() {
   const Kernel::Table w2 = kernel_->table();  // the lists below are cut to the support
   const PairViscosity pv = Fused ? *pair_viscosity_ : PairViscosity{};
   const double pv_scale = pv.coefficient / lattice_.n0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, kPairChunk)
   for (long i = 0; i < n; ++i) {
     if (kind[i] != Kind::fluid) {
       near_.count[i] = 0;
@@ -470,7 +477,7 @@ void Solver::pressure_at_predicted(bool evolve) {
   const Vec2* const rs = r_star_.data();
   const Kernel::Table w2 = kernel.table();
   const double re2 = context_.re * context_.re;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, kPairChunk)
   for (long i = 0; i < n; ++i) {
     // Each neighbour counts with its volume in l0^2 (1 on the lattice).
     // Dummies carry no pressure and take no part in the surface test: no list, n = 0.
@@ -537,7 +544,7 @@ void Solver::corrector() {
   const double c = context_.sound_speed;
   const double max_jump2 = case_.l0 * case_.l0;
   int bad = 0;
-#pragma omp parallel for schedule(static) reduction(+ : bad)
+#pragma omp parallel for schedule(dynamic, kPairChunk) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;
     const Vec2 grad = pressure_gradient(at_star, p, i, case_.min_pressure_weight, case_.correction_matrix).gradient;
