@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstring>
 
 #include "mpe/solver.hpp"
 
@@ -91,11 +92,21 @@ bool Solver::refresh_lists(std::span<const Vec2> positions) {
   const std::uint8_t* const rigid = rigid_.data();
   const int cap = neighbours_.capacity;
   moving_.clear();
-  for (long i = 0; i < n; ++i)
-    if (moved_[i]) {
-      moving_.push_back(static_cast<int>(i));
-      if (!mover_[i]) mover_[i] = 1, movers_.push_back(static_cast<int>(i));
-    }
+  const auto old_movers = static_cast<std::ptrdiff_t>(movers_.size());
+  auto collect = [&](long i) {
+    moving_.push_back(static_cast<int>(i));
+    if (!mover_[i]) mover_[i] = 1, movers_.push_back(static_cast<int>(i));
+  };
+  long i = 0;
+  for (; i + 8 <= n; i += 8) {  // few have moved: their flags read eight at a time
+    std::uint64_t flags;
+    std::memcpy(&flags, moved_.data() + i, sizeof flags);
+    if (flags)
+      for (long q = i; q < i + 8; ++q)
+        if (moved_[q]) collect(q);
+  }
+  for (; i < n; ++i)
+    if (moved_[i]) collect(i);
   if (movers_.size() * 10 > static_cast<std::size_t>(n)) return false;
   // Every other particle whose list holds a re-anchored one may have to drop it.
   affected_.clear();
@@ -104,7 +115,12 @@ bool Solver::refresh_lists(std::span<const Vec2> positions) {
   };
   for (int i : moving_)
     for (int j : neighbours_.of(i)) affect(j);
-  std::sort(movers_.begin(), movers_.end());
+  // The new movers, ascending, after the earlier ones, ascending: merged
+  // through a buffer sized once (std::inplace_merge would allocate one).
+  merged_.resize(movers_.size());
+  std::merge(movers_.begin(), movers_.begin() + old_movers, movers_.begin() + old_movers, movers_.end(),
+             merged_.begin());
+  movers_.swap(merged_);
   const long nm = static_cast<long>(movers_.size());
   mover_points_.resize(nm);
   for (int i : moving_) mover_at_[i] = positions[i];

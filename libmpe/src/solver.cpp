@@ -20,14 +20,6 @@ namespace mpe {
 namespace {
 
 constexpr int kDim = 2;
-// The pair loops' share of particles per thread is taken in chunks as the
-// threads come free: frozen water (scene economy), dummies and walls cost
-// next to nothing, so equal index ranges are unequal work (a 4 m Lee run
-// waited at the loops' ends for 19 % of its time once the water behind the
-// bump froze). Each particle's result is its own: the same numbers for any
-// schedule.
-constexpr int kPairChunk = 1024;
-
 // The viscosity pass's sums over a particle's pairs, in four lanes (pack::d4) or one.
 template <class T>
 struct ViscositySums {
@@ -171,7 +163,8 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
   affected_.reserve(n);
   edits_.reserve(64 * static_cast<std::size_t>(n) / 10);
   mover_at_.assign(n, Vec2::Zero());
-  movers_.reserve(n);  // never reallocated in the time loop
+  movers_.reserve(n);  // these two never reallocated in the time loop
+  merged_.reserve(n);
   mover_points_.reserve(n);
   mover_search_ = Registry<NeighbourSearch>::instance().create(c.neighbours.type, c.neighbours.params, context_);
   // Indexed once on every particle, so that its storage never has to grow
@@ -181,6 +174,8 @@ Solver::Solver(const Case& c, bool calibrating, const RelaxationPoll& poll, cons
   set_up_body_frames();
   n_star_.assign(n, 0.0);
   closest2_.assign(n, 0.0);
+  pressure_weights_.assign(n, Vec2::Zero());
+  pair_factors_.assign(n, Vec2::Zero());
 
   for (const auto& s : stabilisers_)
     if (s->uses_velocity_gradient()) velocity_gradient_.assign(n, Mat2::Zero());
@@ -402,6 +397,13 @@ void Solver::viscosity_pass() {
   const Kernel::Table w2 = kernel_->table();  // the lists below are cut to the support
   const PairViscosity pv = Fused ? *pair_viscosity_ : PairViscosity{};
   const double pv_scale = pv.coefficient / lattice_.n0;
+  // The pair tests of a neighbour as 0/1 factors side by side (fluid; a
+  // partner of the pair viscosity), so that four neighbours' are one paired
+  // load (pack::load2). Kinds change when water freezes: filled every pass.
+  Vec2* const factor = pair_factors_.data();
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i)
+    factor[i] = Vec2(kind[i] == Kind::fluid ? 1.0 : 0.0, pv.with[static_cast<int>(kind[i])] ? 1.0 : 0.0);
 #pragma omp parallel for schedule(dynamic, kPairChunk)
   for (long i = 0; i < n; ++i) {
     if (kind[i] != Kind::fluid) {
@@ -437,31 +439,29 @@ void Solver::viscosity_pass() {
     const std::span<const int> list = cut_to_support(particles_.position, i);
     const int* const nb = list.data();
     const int m = static_cast<int>(list.size());
-    const auto is_fluid = [kind](int j) { return kind[j] == Kind::fluid; };
-    const auto with = [kind, &pv](int j) { return pv.with[static_cast<int>(kind[j])]; };
     ViscositySums<pack::d4> s4;
     ViscositySums<double> s;
     int k = 0;
     for (; k + 4 <= m; k += 4) {
       const int a = nb[k], b = nb[k + 1], c = nb[k + 2], d = nb[k + 3];
-      pack::d4 x, y, du, dw;
+      pack::d4 x, y, du, dw, fluid, with;
       pack::load2(r[a].data(), r[b].data(), r[c].data(), r[d].data(), x, y);
       pack::load2(v[a].data(), v[b].data(), v[c].data(), v[d].data(), du, dw);
+      pack::load2(factor[a].data(), factor[b].data(), factor[c].data(), factor[d].data(), fluid, with);
       x -= xi, y -= yi, du -= ui, dw -= wi;
-      add(s4, x, y, du, dw, pack::weight(w2, x * x + y * y), pack::where(is_fluid, a, b, c, d),
-          pack::where(with, a, b, c, d));
+      add(s4, x, y, du, dw, pack::weight(w2, x * x + y * y), fluid, with);
     }
     for (; k < m; ++k) {
       const int j = nb[k];
       const double x = r[j].x() - xi, y = r[j].y() - yi;
-      add(s, x, y, v[j].x() - ui, v[j].y() - wi, w2(x * x + y * y), is_fluid(j) ? 1.0 : 0.0, with(j) ? 1.0 : 0.0);
+      add(s, x, y, v[j].x() - ui, v[j].y() - wi, w2(x * x + y * y), factor[j].x(), factor[j].y());
     }
     s.add(s4);
     accel[i] = Vec2(nu_lap * s.sx + pv_scale * s.px, nu_lap * s.sy + gy + pv_scale * s.py);
-    VelocityGradientSum grad;
-    grad.gxx = s.gxx, grad.gxy = s.gxy, grad.gyx = s.gyx, grad.gyy = s.gyy;
-    grad.dxx = s.dxx, grad.dxy = s.dxy, grad.dyy = s.dyy, grad.count = static_cast<int>(s.count);
-    if (Gradient) velocity_gradient[i] = grad.gradient(lattice_.n0);
+    if constexpr (Gradient)
+      velocity_gradient[i] = VelocityGradientSum{s.gxx, s.gxy, s.gyx, s.gyy, s.dxx,
+                                                 s.dxy, s.dyy, static_cast<int>(s.count)}
+                                 .gradient(lattice_.n0);
   }
 }
 
@@ -543,11 +543,13 @@ void Solver::corrector() {
   const bool local_density = case_.momentum_density == "local";
   const double c = context_.sound_speed;
   const double max_jump2 = case_.l0 * case_.l0;
+  pressure_weights(at_star, p, pressure_weights_);
   int bad = 0;
 #pragma omp parallel for schedule(dynamic, kPairChunk) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
     if (particles_.kind[i] != Kind::fluid) continue;
-    const Vec2 grad = pressure_gradient(at_star, p, i, case_.min_pressure_weight, case_.correction_matrix).gradient;
+    const Vec2 grad =
+        pressure_gradient(at_star, pressure_weights_, i, case_.min_pressure_weight, case_.correction_matrix).gradient;
     const double rho_i = local_density ? density_from_pressure(p[i], case_.rho, c, case_.gamma) : case_.rho;
     v[i] = v_star_[i] - dt_ / rho_i * grad;
     r[i] = r[i] + dt_ * v[i];

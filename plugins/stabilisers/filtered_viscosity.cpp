@@ -53,7 +53,7 @@ class FilteredViscosity final : public Stabiliser {
     Vec2* const out = accel.data();
     const double k = nu_ * 2.0 * 2 / (conf.lattice.lambda * n0);
     const Kernel::Table table = conf.kernel.table();
-#pragma omp parallel for schedule(dynamic, 1024)  // balanced as the solver's pair loops are
+#pragma omp parallel for schedule(dynamic, kPairChunk)
     for (long i = 0; i < n; ++i) {
       if (kind[i] != Kind::fluid) continue;
       if (interior && nd[i] < n_min) continue;

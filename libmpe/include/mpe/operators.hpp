@@ -9,6 +9,14 @@
 
 namespace mpe {
 
+// The pair loops' share of particles per thread is taken in chunks as the
+// threads come free: frozen water (scene economy), dummies and walls cost
+// next to nothing, so equal index ranges are unequal work (a 4 m Lee run
+// waited at the loops' ends for 19 % of its time once the water behind the
+// bump froze). Each particle's result is its own: the same numbers for any
+// schedule.
+inline constexpr int kPairChunk = 1024;
+
 // x^gamma, by squaring for a whole gamma (the default 7: std::pow cost 3 % of a step).
 inline double power(double x, double gamma) {
   const int k = static_cast<int>(gamma);
@@ -71,7 +79,19 @@ struct PressureGradient {
   bool corrected = false;        // D_i^-1 applied (else the fallback)
 };
 
-inline PressureGradient pressure_gradient(const Configuration& c, std::span<const double> p,
+// What the pressure gradient reads of each neighbour j, side by side so that
+// four neighbours' are two paired loads (pack::load2): (p_j, V_j / l0^2)
+// where j carries pressure (V_j / l0^2 := 1 without volumes), (p_j, 0) for
+// dummies. Filled once a step, after the pressures are final.
+inline void pressure_weights(const Configuration& c, std::span<const double> p, std::span<Vec2> out) {
+  const long n = static_cast<long>(p.size());
+  const double inv_l0_2 = 1.0 / (c.lattice.l0 * c.lattice.l0);
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i)
+    out[i] = Vec2(p[i], !carries_pressure(c.kind[i]) ? 0.0 : c.volume.empty() ? 1.0 : c.volume[i] * inv_l0_2);
+}
+
+inline PressureGradient pressure_gradient(const Configuration& c, std::span<const Vec2> weights,
                                           std::size_t i, double min_pressure_weight, bool correct = true) {
   constexpr int d = 2;
   const double re2 = c.kernel.re() * c.kernel.re();
@@ -81,11 +101,9 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   // its stores, which may alias anything, kept them in memory (measured: a
   // third slower).
   const Vec2* const r = c.position.data();
-  const Kind* const kind = c.kind.data();
-  const double* const volume = c.volume.empty() ? nullptr : c.volume.data();
-  const double* const pr = p.data();
-  const double xi = r[i].x(), yi = r[i].y(), inv_l0_2 = 1.0 / (c.lattice.l0 * c.lattice.l0);
-  double p_hat = pr[i];
+  const Vec2* const pw = weights.data();  // (p_j, V_j / l0^2 or 0): pressure_weights
+  const double xi = r[i].x(), yi = r[i].y();
+  double p_hat = pw[i].x();
   int count = 0;
   double spx = 0, spy = 0, sex = 0, sey = 0, dxx = 0, dxy = 0, dyy = 0;
   const Kernel::Table table = c.kernel.table();
@@ -97,18 +115,16 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
     using pack::d4;
     d4 p_hat4 = pack::splat(p_hat), count4{}, spx4{}, spy4{}, sex4{}, sey4{}, dxx4{}, dxy4{}, dyy4{};
     const d4 re2_below = pack::splat(std::nextafter(re2, 0.0));
-    const auto carries = [kind](int j) { return carries_pressure(kind[j]); };
     for (; k + 4 <= m; k += 4) {
       const int j0 = nb[k], j1 = nb[k + 1], j2 = nb[k + 2], j3 = nb[k + 3];
-      d4 x, y;
+      d4 x, y, pj, vol;
       pack::load2(r[j0].data(), r[j1].data(), r[j2].data(), r[j3].data(), x, y);
+      pack::load2(pw[j0].data(), pw[j1].data(), pw[j2].data(), pw[j3].data(), pj, vol);
       x -= xi, y -= yi;
       const d4 r2 = x * x + y * y;
       // Counted: within the support (not NaN) and carrying pressure.
-      const d4 on = (r2 < re2 ? pack::splat(1.0) : d4{}) * pack::where(carries, j0, j1, j2, j3);
-      const d4 vol = volume ? d4{volume[j0], volume[j1], volume[j2], volume[j3]} * inv_l0_2 : pack::splat(1.0);
+      const d4 on = (r2 < re2 ? pack::splat(1.0) : d4{}) * (vol > d4{} ? pack::splat(1.0) : d4{});
       const d4 w_r2 = on > d4{} ? pack::weight(table, pack::min(r2, re2_below)) / r2 * vol : d4{};
-      const d4 pj{pr[j0], pr[j1], pr[j2], pr[j3]};
       p_hat4 = on > d4{} ? pack::min(p_hat4, pj) : p_hat4;
       count4 += on;
       const d4 ex = w_r2 * x, ey = w_r2 * y;
@@ -123,19 +139,20 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   }
   for (; k < m; ++k) {
     const int j = nb[k];
-    if (!carries_pressure(kind[j])) continue;
+    const double pj = pw[j].x(), vol = pw[j].y();
+    if (!(vol > 0)) continue;
     const double x = r[j].x() - xi, y = r[j].y() - yi, r2 = x * x + y * y;
     if (!(r2 < re2)) continue;  // (NaN too: the table needs r2 in [0, r_e^2))
     const double w = table.w ? table(r2) : c.kernel.w2(r2);
-    const double w_r2 = w / r2 * (volume ? volume[j] * inv_l0_2 : 1.0);
-    p_hat = std::min(p_hat, pr[j]);
+    const double w_r2 = w / r2 * vol;
+    p_hat = std::min(p_hat, pj);
     ++count;
     const double ex = w_r2 * x, ey = w_r2 * y;
-    spx += pr[j] * ex, spy += pr[j] * ey;
+    spx += pj * ex, spy += pj * ey;
     sex += ex, sey += ey;
     dxx += ex * x, dxy += ex * y, dyy += ey * y;
   }
-  p_hat = pr[i] - min_pressure_weight * (pr[i] - p_hat);
+  p_hat = pw[i].x() - min_pressure_weight * (pw[i].x() - p_hat);
   const double scale = d / c.lattice.n0;
   PressureGradient out;
   out.correction_matrix << scale * dxx, scale * dxy, scale * dxy, scale * dyy;
@@ -148,6 +165,15 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
     out.corrected = true;
   }
   return out;
+}
+
+// The same at one particle from the pressures themselves (tests, diagnostics:
+// builds the weights of every particle for it).
+inline PressureGradient pressure_gradient(const Configuration& c, std::span<const double> p, std::size_t i,
+                                          double min_pressure_weight, bool correct = true) {
+  std::vector<Vec2> weights(p.size());
+  pressure_weights(c, p, weights);
+  return pressure_gradient(c, weights, i, min_pressure_weight, correct);
 }
 
 // Corrected velocity gradient at particle i (1/s), G_i = [sum_j w v_ji r_ji^T / r^2] D_i^-1,

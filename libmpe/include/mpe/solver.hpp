@@ -190,6 +190,8 @@ class Solver {
   bool symplectic_ = false;   // time.scheme
   std::vector<double> n_star_;
   std::vector<double> closest2_;  // see closest_neighbour2()
+  std::vector<Vec2> pressure_weights_;  // the corrector's (p, V / l0^2): pressure_weights (operators.hpp)
+  std::vector<Vec2> pair_factors_;      // the viscosity pass's (fluid, pair viscosity partner) as 0/1
   std::vector<Mat2> velocity_gradient_;  // at r^k; empty unless a stabiliser uses it
   std::vector<double> body_X_, body_u_;  // displacement and step velocity of each body
   NeighbourList neighbours_;  // r < r_e + skin, valid while the skin lasts
@@ -198,6 +200,7 @@ class Solver {
   std::vector<std::uint8_t> mover_, moved_;   // per particle: a mover; to be re-anchored now
   std::vector<Vec2> mover_at_;                 // a mover's anchor: its position at its last refresh
   std::vector<int> movers_;                    // their indices, ascending
+  std::vector<int> merged_;                    // scratch for merging new movers into movers_
   std::vector<Vec2> mover_points_;             // their anchors, indexed by mover_search_
   std::vector<int> moving_, affected_;         // a refresh's re-anchored particles; the others it edits
   std::vector<std::uint8_t> affected_flag_;
