@@ -14,9 +14,12 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
   if (out.capacity == 0) out.capacity = 32;
   if (n == 0) return;
 
-  // Cells of side s = radius / 2; a query of radius + s / sqrt(2) from a
-  // cell's centre finds every neighbour of each of its particles.
-  const double s = 0.5 * radius;
+  // Cells of side s = 1.5 radius; a query of radius + s / sqrt(2) from a
+  // cell's centre finds every neighbour of each of its particles. Large
+  // cells: a query costs more than filtering its extra candidates (measured
+  // at paper resolution: a full build took 0.094 s with cells of radius / 2,
+  // 0.055 s with radius, 0.047 s with 1.5 radius, 0.049 s with 2 radius).
+  const double s = 1.5 * radius;
   double x0 = positions[0].x(), y0 = positions[0].y();
   for (const Vec2& p : positions) x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y());
   cell_of_.resize(n);
@@ -39,7 +42,7 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
   for (;;) {
     out.index.resize(static_cast<std::size_t>(n) * out.capacity);
     // Room for a query's candidates in every thread's buffers (a crowded
-    // disk holds a few lists' worth): grown only as each thread met its
+    // disk of radius 2.06 radius holds four to five lists' worth): grown only as each thread met its
     // most crowded cell, a later build could allocate in whichever thread
     // the dynamic schedule gave a denser one (tests/test_allocation.cpp).
     for (auto* buffers : {&candidates_, &kept_})
@@ -56,6 +59,7 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
                           y0 + (static_cast<double>(key & 0xffffffffu) + 0.5) * s);
         cand.clear();
         query(centre, reach, cand);
+        std::sort(cand.begin(), cand.end());  // once for the cell: each particle's list keeps the order
         if (kept.size() < cand.size()) kept.resize(cand.size());
         for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
           const int i = cell_of_[k].second;
@@ -73,7 +77,6 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
           out.count[i] = std::min(m, out.capacity);
           int* dst = out.index.data() + static_cast<std::size_t>(i) * out.capacity;
           std::copy(buf, buf + out.count[i], dst);
-          std::sort(dst, dst + out.count[i]);
         }
       }
     }

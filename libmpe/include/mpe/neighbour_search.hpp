@@ -24,8 +24,8 @@ class NeighbourSearch {
   // Indexes `positions` and fills `out` with, for every particle i, all
   // j != i with |r_j - r_i| < radius, sorted by j (the passes walk memory
   // in order: measured, unsorted lists made them twice as slow). Queries go
-  // by cells of half the radius: one query per cell, which each of its
-  // particles then filters (a third as many queries). Grows
+  // by cells of 1.5 radius: one query per cell, which each of its particles
+  // then filters. Grows
   // out.capacity when needed; otherwise allocates nothing beyond what a
   // previous call held.
   void build(std::span<const Vec2> positions, double radius, NeighbourList& out);
