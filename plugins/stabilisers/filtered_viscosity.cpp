@@ -66,7 +66,7 @@ class FilteredViscosity final : public Stabiliser {
       if (table.w && !interior) {  // four at a time (pack.hpp), 0/1 factors for the pair tests
         using pack::d4;
         d4 sx4{}, sy4{};
-        const d4 re2_below = pack::splat(std::nextafter(re2, 0.0));
+        const d4 re2_below = pack::splat(table.r2_below);
         const auto is_fluid = [kind](int j) { return kind[j] == Kind::fluid; };
         for (; q + 4 <= m; q += 4) {
           const int j0 = nb[q], j1 = nb[q + 1], j2 = nb[q + 2], j3 = nb[q + 3];

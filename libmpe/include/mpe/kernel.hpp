@@ -33,6 +33,7 @@ class Kernel {
   struct Table {
     const double* w = nullptr;
     double inv_step = 0;
+    double r2_below = 0;  // the largest r^2 it takes: the double below r_e^2
     double operator()(double r2) const {
       const double x = r2 * inv_step;
       const int k = static_cast<int>(x);
@@ -40,7 +41,9 @@ class Kernel {
       return w[k] + f * (w[k + 1] - w[k]);
     }
   };
-  Table table() const { return table_.empty() ? Table{} : Table{table_.data(), inv_step_}; }
+  Table table() const {
+    return table_.empty() ? Table{} : Table{table_.data(), inv_step_, std::nextafter(re2_, 0.0)};
+  }
 
  private:
   double re_, re2_;

@@ -114,7 +114,7 @@ inline PressureGradient pressure_gradient(const Configuration& c, std::span<cons
   if (table.w) {  // four at a time (pack.hpp)
     using pack::d4;
     d4 p_hat4 = pack::splat(p_hat), count4{}, spx4{}, spy4{}, sex4{}, sey4{}, dxx4{}, dxy4{}, dyy4{};
-    const d4 re2_below = pack::splat(std::nextafter(re2, 0.0));
+    const d4 re2_below = pack::splat(table.r2_below);
     for (; k + 4 <= m; k += 4) {
       const int j0 = nb[k], j1 = nb[k + 1], j2 = nb[k + 2], j3 = nb[k + 3];
       d4 x, y, pj, vol;
