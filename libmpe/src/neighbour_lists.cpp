@@ -172,9 +172,9 @@ bool Solver::refresh_lists(std::span<const Vec2> positions) {
     for (int j : neighbours_.of(i))
       if (!rigid[j] && !moved_[j]) {
         affect(j);
-        edits_.emplace_back(j, i);
+        edits_.push_back(static_cast<std::uint64_t>(j) << 32 | static_cast<std::uint32_t>(i));
       }
-  std::sort(edits_.begin(), edits_.end());
+  std::sort(edits_.begin(), edits_.end());  // by particle, as one integer: cheaper than pairs
   const long na = static_cast<long>(affected_.size());
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : overflow)
   for (long k = 0; k < na; ++k) {
@@ -184,12 +184,12 @@ bool Solver::refresh_lists(std::span<const Vec2> positions) {
     int m = 0;
     for (int q = 0; q < neighbours_.count[a]; ++q)
       if (!moved_[dst[q]]) dst[m++] = dst[q];
-    auto e = std::lower_bound(edits_.begin(), edits_.end(), std::pair<int, int>(a, -1));
-    for (; e != edits_.end() && e->first == a; ++e) {
+    auto e = std::lower_bound(edits_.begin(), edits_.end(), static_cast<std::uint64_t>(a) << 32);
+    for (; e != edits_.end() && static_cast<int>(*e >> 32) == a; ++e) {
       if (m == cap) break;
-      dst[m++] = e->second;
+      dst[m++] = static_cast<int>(*e & 0xffffffffu);
     }
-    if (e != edits_.end() && e->first == a) ++overflow;
+    if (e != edits_.end() && static_cast<int>(*e >> 32) == a) ++overflow;
     std::sort(dst, dst + m);  // a short list: std::inplace_merge would allocate a buffer for it
     neighbours_.count[a] = m;
   }

@@ -204,7 +204,7 @@ class Solver {
   std::vector<Vec2> mover_points_;             // their anchors, indexed by mover_search_
   std::vector<int> moving_, affected_;         // a refresh's re-anchored particles; the others it edits
   std::vector<std::uint8_t> affected_flag_;
-  std::vector<std::pair<int, int>> edits_;     // (particle, re-anchored one it now lists), sorted
+  std::vector<std::uint64_t> edits_;  // particle << 32 | the re-anchored one it now lists, sorted
   std::vector<std::vector<int>> refresh_scratch_, kept_scratch_;  // per thread
   // Sliding (rigid) bodies: their pairs are listed in each body's own frame
   // (see update_neighbours).
