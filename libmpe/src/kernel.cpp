@@ -18,6 +18,7 @@ void Kernel::tabulate() {
   for (std::size_t k = 0; k <= n; ++k) table_[k] = w(std::sqrt(k * step));
   table_[n] = table_[n + 1] = 0.0;
   inv_step_ = 1.0 / step;
+  r2_below_ = std::nextafter(re2_, 0.0);
 }
 
 Packing packing_from_name(const std::string& name) {

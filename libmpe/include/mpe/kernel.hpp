@@ -41,13 +41,11 @@ class Kernel {
       return w[k] + f * (w[k + 1] - w[k]);
     }
   };
-  Table table() const {
-    return table_.empty() ? Table{} : Table{table_.data(), inv_step_, std::nextafter(re2_, 0.0)};
-  }
+  Table table() const { return table_.empty() ? Table{} : Table{table_.data(), inv_step_, r2_below_}; }
 
  private:
   double re_, re2_;
-  double inv_step_ = 0;
+  double inv_step_ = 0, r2_below_ = 0;
   std::vector<double> table_;
 };
 
