@@ -42,12 +42,19 @@ void Solver::update_neighbours(std::span<const Vec2> positions) {
     double near2 = 0, far2 = 0;  // largest squared displacement since the body pairs' listing
     const std::uint8_t* const rigid = rigid_.data();
     const bool sliding = !rigid_bodies_.empty();
+    // A refresh is due when a particle has used up half its skin; it then
+    // re-anchors every particle that has used up 3/4 of that as well, which
+    // would be due in a step or two: a fifth as many refreshes, each with
+    // more particles (measured on the 4 m Lee flume over 2 s: the neighbour
+    // phase 17.7 s against 12.9 s, 15,392 refreshes and 67 full builds
+    // against 3,210 and 83).
+    const double early2 = 0.75 * 0.75 * hs2;
 #pragma omp parallel for reduction(+ : refresh) reduction(max : near2, far2)
     for (long i = 0; i < n; ++i) {
       if (rigid[i]) continue;
-      const bool moved = (positions[i] - (mover_[i] ? mover_at_[i] : built_at_[i])).squaredNorm() >= hs2;
-      moved_[i] = moved;  // re-anchored by refresh_lists
-      refresh += moved;
+      const double d2_anchor = (positions[i] - (mover_[i] ? mover_at_[i] : built_at_[i])).squaredNorm();
+      moved_[i] = d2_anchor >= early2;  // re-anchored by refresh_lists, if a refresh is due
+      refresh += d2_anchor >= hs2;
       if (!sliding) continue;
       const double d2 = (positions[i] - listed_at_[i]).squaredNorm();
       if (listed_near_[i]) near2 = std::max(near2, d2);
