@@ -42,9 +42,10 @@ void NeighbourSearch::build(std::span<const Vec2> positions, double radius, Neig
   for (;;) {
     out.index.resize(static_cast<std::size_t>(n) * out.capacity);
     // Room for a query's candidates in every thread's buffers (a crowded
-    // disk of radius 2.06 radius holds four to five lists' worth): grown only as each thread met its
-    // most crowded cell, a later build could allocate in whichever thread
-    // the dynamic schedule gave a denser one (tests/test_allocation.cpp).
+    // disk of 2.06 radii holds four to five lists' worth): grown only as
+    // each thread met its most crowded cell, a later build could allocate
+    // in whichever thread the dynamic schedule gave a denser one
+    // (tests/test_allocation.cpp).
     for (auto* buffers : {&candidates_, &kept_})
       for (auto& v : *buffers) v.reserve(8 * static_cast<std::size_t>(out.capacity));
     int overflow = 0;
