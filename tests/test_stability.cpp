@@ -184,15 +184,15 @@ TEST_CASE("a dam break: the default holds through the impact, each part switched
   CHECK_FALSE(without["default"].failure);
   CHECK(without["default"].max_compression == Approx(def.max_compression).epsilon(0.05));
   // Measured: no stabiliser fails at 0.17 s by a pair collapse (0.019 l0;
-  // compressed past 0.3 at 0.23 s before the pair loops went four at a
-  // time: round-off picks which of the two comes first), the plain
-  // gradient and no correction matrix without the wall stop at 0.19 and
-  // 0.23 s, each compressed past the monitor's 0.3 (the plain gradient
-  // inside the left wall as the column slides down it, the other inside
-  // the far wall where the front strikes it). Each goes beyond the
-  // default in one of the two measures the monitor stops on. With the wall stop those two reach 0.3 s: what
-  // failed there was a particle driven into a wall (printed, not required;
-  // the plain gradient's failure with it comes later, in the test below).
+  // compressed past 0.3 at 0.23 s before the pair loops went four at a time:
+  // round-off picks which of the two comes first), the plain gradient and no
+  // correction matrix without the wall stop at 0.19 and 0.23 s, each
+  // compressed past the monitor's 0.3 (the plain gradient inside the left wall
+  // as the column slides down it, the other inside the far wall where the
+  // front strikes it). Each goes beyond the default in one of the two measures
+  // the monitor stops on. With the wall stop those two reach 0.3 s: what
+  // failed there was a particle driven into a wall (printed, not required; the
+  // plain gradient's failure with it comes later, in the test below).
   for (const auto& [name, o] : {std::pair{"no stabiliser", none},
                                 std::pair{"plain p_j - p_i, no wall stop", without["plain p_j - p_i"]},
                                 std::pair{"no correction matrix, no wall stop", without["no correction matrix"]}}) {
@@ -260,15 +260,16 @@ TEST_CASE("a block with vertical edges at Fr = 0.7: stable, the flow separates b
 
 TEST_CASE("a particle thrown alone at a wall: the dam break to its end with the default walls", "[stability]") {
   // With the library's stabilisers the impact throws one particle up the far
-  // wall at 4.4 m/s, over the walls' 1 m tops (to 1.175 m), and it flies
-  // alone across the tank. It carries no pressure, so the extrapolated wall
-  // it meets carries none either: without the wall stop it passes through
-  // the left wall at 0.90 s (measured; since the pair loops went four at a
-  // time it is crushed into the wall's top at 0.89 s instead, compressed
-  // past the monitor's 0.3, at x = -0.014 m: either way, inside the wall). With the stop the run reaches 1 s,
-  // but only because the particle comes down on the left wall's top, inside
-  // the monitor's box (printed, not asserted); the plain gradient, which
-  // held to 0.3 s with the wall stop (above), flings a particle out at 0.62 s.
+  // wall at 4.4 m/s, over the walls' 1 m tops (to 1.175 m), and it flies alone
+  // across the tank. It carries no pressure, so the extrapolated wall it meets
+  // carries none either: without the wall stop it passes through the left wall
+  // at 0.90 s (measured; since the pair loops went four at a time it is
+  // crushed into the wall's top at 0.89 s instead, compressed past the
+  // monitor's 0.3, at x = -0.014 m: either way, inside the wall). With the
+  // stop the run reaches 1 s, but only because the particle comes down on the
+  // left wall's top, inside the monitor's box (printed, not asserted); the
+  // plain gradient, which held to 0.3 s with the wall stop (above), flings a
+  // particle out at 0.62 s.
   // The case's shifting takes out the energy the corrected gradient makes
   // (the next test): the jet's tip stays below the walls' tops (0.97 m), and
   // the run holds to 1 s (measured without the wall stop too, its closest

@@ -20,6 +20,7 @@ namespace mpe {
 namespace {
 
 constexpr int kDim = 2;
+
 // The viscosity pass's sums over a particle's pairs, in four lanes (pack::d4) or one.
 template <class T>
 struct ViscositySums {
