@@ -210,7 +210,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("settle_time", &Case::settle_time)
       .def_readwrite("settle_damping", &Case::settle_damping)
       .def_readwrite("settle_courant", &Case::settle_courant,
-                     "c dt / l0 of the relaxation's steps but its last 3 damping times; 0: the run's step")
+                     "c dt / l0 of the relaxation's steps but its last 3 damping times (default 0.5); 0: the run's step")
       .def_readwrite("settle_cache", &Case::settle_cache)
       .def_readwrite("trim", &Case::trim)
       .def_readwrite("freeze", &Case::freeze)

@@ -87,7 +87,7 @@ RelaxationPoll counting(int& polls) {
   return [&polls](double, double) { return ++polls, true; };
 }
 
-Rest hold(const std::string& scene, double depth, double length = 0.3, double settle_courant = 0,
+Rest hold(const std::string& scene, double depth, double length = 0.3, double settle_courant = Case{}.settle_courant,
           int* polls = nullptr) {
   Case c = rest_case(scene, depth, length);
   length = c.fluid.front().x1;  // the tank from x = 0, widened for the Gaussian
@@ -138,18 +138,18 @@ Rest hold(const std::string& scene, double depth, double length = 0.3, double se
 // The issue's targets: every gauge within 0.05 l0 of h, vrms <= 0.002 and
 // vmax <= 0.01 sqrt(gh), bed pressure within 1 % of hydrostatic (that of
 // the weakly compressible column, 2 % above rho g h at k_c = 5), after the
-// default relaxation (20 sqrt(h / g), damped at sqrt(h / g)). Measured at
-// h = 0.03 / 0.05 m, with the former acoustic relaxation (10 h / c damped
-// at 0.3 h / c) in brackets:
-//   flat tank:   |eta| 0.006 / 0.004 l0 (0.016 / 0.020), vrms 0.0001 / 0.0001,
-//                vmax 0.0010 / 0.0006 (0.0132 / 0.0086), bed 0.71 / 0.44 %;
-//                the shipped tank (h = 0.04 m, 0.5 m long), which replaced
-//                the 0.05 m one: 0.009 l0, 0.0001, 0.0007, 0.54 %;
-//   semi-ellipse: 0.031 / 0.045 l0 (0.068 / 0.068), vrms 0.0006 / 0.0005,
-//                vmax 0.0039 / 0.0021 (0.0197 / 0.0109), bed 0.91 / 0.60 %;
-//   Gaussian:    0.038 / 0.028 l0 (0.039 / 0.061), vrms 0.0008 / 0.0007
-//                (0.0022 / 0.0014), vmax 0.0031 / 0.0047 (0.0166 / 0.0095),
-//                bed 0.75 / 0.46 %.
+// default relaxation (20 sqrt(h / g), damped at sqrt(h / g), at c dt / l0 =
+// 0.5 but its last 3 damping times). Measured at h = 0.03 / 0.05 m, with
+// the former acoustic relaxation (10 h / c damped at 0.3 h / c) in brackets:
+//   flat tank:   |eta| 0.006 l0 at 0.03 m (0.016 / 0.020), vrms 0.0001,
+//                vmax 0.0010 (0.0132 / 0.0086), bed 0.69 %; the shipped
+//                tank (h = 0.04 m, 0.5 m long), which replaced the 0.05 m
+//                one: 0.009 l0, 0.0001, 0.0007, 0.52 %;
+//   semi-ellipse: 0.023 / 0.041 l0 (0.068 / 0.068), vrms 0.0006 / 0.0009,
+//                vmax 0.0034 / 0.0046 (0.0197 / 0.0109), bed 0.77 / 0.47 %;
+//   Gaussian:    0.038 / 0.029 l0 (0.039 / 0.061), vrms 0.0008 / 0.0006
+//                (0.0022 / 0.0014), vmax 0.0031 / 0.0048 (0.0166 / 0.0095),
+//                bed 0.73 / 0.44 %.
 // Over a body the fill's rows change count from column to column, and that
 // dislocation rings gravity modes the acoustic relaxation left to the run.
 static void check_targets(const Rest& r) {
@@ -177,20 +177,21 @@ TEST_CASE("water over a stationary deforming Gaussian stays at rest", "[physics]
   for (double depth : {0.03, 0.05}) check_targets(hold("gauss", depth));
 }
 
-// scene.settle_courant: the relaxation at c dt / l0 = 0.5 but its last 3
-// damping times (the run's 0.3) takes (17 * 0.3 / 0.5 + 3) / 20 = 0.66 of
-// the steps, and the water it hands the run is as much at rest (measured:
-// 104 polls against 157; |eta| 0.006 l0, vmax 0.0010 sqrt(gh), bed 0.69 %,
-// against 0.006 l0, 0.0010 and 0.71 % at the run's step).
+// scene.settle_courant: the relaxation at c dt / l0 = 0.5 (the default) but
+// its last 3 damping times (the run's 0.3) takes (17 * 0.3 / 0.5 + 3) / 20 =
+// 0.66 of the steps of one at the run's step throughout (settle_courant = 0,
+// measured 104 polls against 157), and leaves the water as much at rest
+// (the flat tank at 0.03 m above, against the run's step here: |eta| 0.006
+// l0, vmax 0.0010 sqrt(gh), bed 0.69 % against 0.006 l0, 0.0010, 0.71 %).
 TEST_CASE("a relaxation at a larger step takes a third fewer steps and leaves the water as much at rest",
           "[physics][rest]") {
   int run_step = 0, larger = 0;
   {
     Case c = rest_case("flat", 0.03, 0.3);
     c.settle_cache = false;
-    Solver s(c, counting(run_step));
+    Solver s(c, counting(larger));
   }
-  check_targets(hold("flat", 0.03, 0.3, 0.5, &larger));
-  std::printf("relaxation polls: %d at the run's step, %d at settle_courant = 0.5\n", run_step, larger);
+  check_targets(hold("flat", 0.03, 0.3, 0.0, &run_step));
+  std::printf("relaxation polls: %d at settle_courant = 0.5, %d at the run's step\n", larger, run_step);
   CHECK(larger == Approx(0.66 * run_step).epsilon(0.05));
 }

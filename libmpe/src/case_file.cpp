@@ -22,7 +22,7 @@
 //   start = "hydrostatic"         # "hydrostatic" | "lattice"
 //   settle_time = "auto"          # s of damped relaxation before t = 0, [0, 100]; "auto": 20 sqrt(h / g)
 //   settle_damping = "auto"       # its damping time (s), (0, 100]; "auto": sqrt(h / g)
-//   settle_courant = 0            # c dt / l0 of its steps but the last 3 damping times, [0, 1);
+//   settle_courant = 0.5          # c dt / l0 of its steps but the last 3 damping times, [0, 1);
 //                                 #   0: the run's step (README, "The rest state")
 //   settle_cache = true           # read the relaxed state back from the cache when the
 //                                 #   same scene was relaxed before (MPE_CACHE_DIR)

@@ -447,7 +447,8 @@ double Solver::row_compression(double ratio) const {
 // last 3 tau, which are the run's own (Case::settle_courant).
 void Solver::settle(double duration, double tau, const RelaxationPoll& poll, double courant) {
   const double run_dt = dt_;
-  const double fast_dt = courant > 0 ? std::min(courant * case_.l0 / context_.sound_speed, 0.9 * dt_limit_) : run_dt;
+  const double fast_dt =
+      courant > 0 ? std::max(run_dt, std::min(courant * case_.l0 / context_.sound_speed, 0.9 * dt_limit_)) : run_dt;
   const double fast_until = duration - 3 * tau;
   damping_ = true;
   while (time_ < duration) {

@@ -122,12 +122,13 @@ struct Case {
   // Damping time of the relaxation (s); < 0: sqrt(h / g) (critical for a
   // gravity mode 13 h long).
   double settle_damping = -1;
-  // c dt / l0 of the relaxation's steps, [0, 1); 0: the run's own step. A
-  // larger step relaxes in fewer steps; the last 3 settle_damping are taken
-  // at the run's step, so the state handed to the run is its own step's
-  // equilibrium (without that tail, at 0.5, the bed pressure rang 1.0-1.4 %
-  // off hydrostatic in the rest state's tests, against 0.4-0.8 %).
-  double settle_courant = 0;
+  // c dt / l0 of the relaxation's steps, [0, 1); 0: the run's own step
+  // (never smaller than the run's). The larger step relaxes in a third fewer
+  // steps; the last 3 settle_damping are taken at the run's step, so the
+  // state handed to the run is its own step's equilibrium (without that
+  // tail, at 0.5, the bed pressure rang 1.0-1.4 % off hydrostatic in the
+  // rest state's tests, against 0.4-0.8 %).
+  double settle_courant = 0.5;
   // Keep the relaxed state in the cache directory (MPE_CACHE_DIR, else
   // ~/.cache/mpe) and read it back when the same scene, numerics and library
   // relax again (see relaxation_cache.cpp for the key; a field that changes
