@@ -214,14 +214,17 @@ def sweep(points, out, *, scheduler=None, workers=None, threads=None, csv_name="
 # times; l0 = h/20 to h/40) and the Lee Fr = 1.01 soliton's speed against
 # Laitone's on the 4 m flume of the peer comparison (README, Performance;
 # l0 = 5 to 2.5 mm), each at four resolutions, for the default, the former
-# default stabiliser, and the default at a larger time step (Courant 0.5
-# against 0.3: the cost of a step is the same, the steps are 0.6 as many).
+# default stabiliser, the default at a larger time step (Courant 0.5
+# against 0.3: the cost of a step is the same, the steps are 0.6 as many),
+# and the default with twice the sound speed (k_c = 10: half the weak
+# compressibility, twice the steps; method.md §3 allows no less than 5).
 def speed_accuracy_points(source, level="full"):
     from . import studies
 
     source = Path(source)
     variants = [("default", studies.STABILISERS[0][1]), ("former default", studies.STABILISERS[6][1]),
-                ("default, Courant 0.5", studies.STABILISERS[0][1] + ["time.courant=0.5"])]
+                ("default, Courant 0.5", studies.STABILISERS[0][1] + ["time.courant=0.5"]),
+                ("default, sound speed 10 √(gh)", studies.STABILISERS[0][1] + ["physics.sound_speed_factor=10"])]
     # h/60 and Lee at 2 mm (the paper's) would double the grid's cost (about
     # 30 min on 2 cores as it is); the studies run those.
     small = [20, 25, 30, 40] if level == "full" else [20, 25]
@@ -265,7 +268,8 @@ def plot_speed_accuracy(rows, path):
                     continue
                 x, y, l = zip(*pts)
                 default = variant == "default"
-                colour = "k" if default else "tab:blue" if "Courant" in variant else "tab:orange"
+                colour = ("k" if default else "tab:blue" if "Courant" in variant
+                          else "tab:green" if "sound" in variant else "tab:orange")
                 ax.loglog(x, y, "o-" if default else "s--", lw=2.2 if default else 1.0,
                           color=colour, label=variant + (" (current)" if default else ""))
                 for xi, yi, li in zip(x, y, l):

@@ -66,12 +66,12 @@ def test_two_point_sweep_on_a_local_cluster(tmp_path):
 
 def test_speed_accuracy_grid_and_chart(tmp_path):
     points = sweep.speed_accuracy_points(SOURCE)
-    # four resolutions of each study for each of three variants
-    assert len(points) == 24
+    # four resolutions of each study for each of four variants
+    assert len(points) == 32
     for study in ("small_gaussian", "lee_fr101"):
-        for variant in ("default", "former default", "default, Courant 0.5"):
+        for variant in ("default", "former default", "default, Courant 0.5", "default, sound speed 10 √(gh)"):
             assert sum(p["study"] == study and p["variant"] == variant for p in points) == 4
-    assert len({sweep.point_id(p) for p in points}) == 24
+    assert len({sweep.point_id(p) for p in points}) == 32
     # The chart from rows as the sweep writes them (one failed point, one without the metric).
     small_h = {0.2 / n for n in (20, 25, 30, 40)}  # gaussian_small: h = 0.2 m
     lee_h = {0.04 / n for n in (8, 10, 40 / 3, 16)}  # lee_fr101: h = 0.04 m
