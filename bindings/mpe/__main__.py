@@ -201,7 +201,7 @@ def main(argv=None) -> int:
     w.add_argument("--threads", type=int, help="OpenMP threads per run (default: the cores over the workers)")
     w.add_argument("--speed-accuracy", metavar="DOCS",
                    help="run the speed-against-accuracy grid (study 1 and the Lee soliton, four resolutions, "
-                        "two stabilisers) and write DOCS/speed_accuracy.csv and .png")
+                        "four method variants) and write DOCS/speed_accuracy.csv and .png")
     w.add_argument("--coarse", action="store_true", help="with --speed-accuracy: a small grid that runs in minutes")
     w.add_argument("--source", default=".", help="repository root holding cases/ (default: .)")
     w.set_defaults(func=_sweep)
