@@ -226,7 +226,7 @@ def speed_accuracy_points(source, level="full"):
                 ("default, Courant 0.5", studies.STABILISERS[0][1] + ["time.courant=0.5"]),
                 ("default, sound speed 10 √(gh)", studies.STABILISERS[0][1] + ["physics.sound_speed_factor=10"])]
     # h/60 and Lee at 2 mm (the paper's) would double the grid's cost (about
-    # 30 min on 2 cores as it is); the studies run those.
+    # 50 min on 2 cores as it is); the studies run those.
     small = [20, 25, 30, 40] if level == "full" else [20, 25]
     lee = [0.005, 0.004, 0.003, 0.0025] if level == "full" else [0.005, 0.004]
     lee_scene = ["scene.tank.length=4.0", "body.0.x_center=0.5", "time.end=4.0" if level == "full" else "time.end=1.5"]
@@ -243,6 +243,10 @@ def speed_accuracy_points(source, level="full"):
             points.append({"study": "lee_fr101", "variant": variant, "case": str(source / "cases" / "lee_fr101.toml"),
                            "overrides": list(overrides) + lee_scene + [f"scene.l0={l0!r}"]})
     return points
+
+
+# Line colours by the first key a variant's name contains.
+COLOURS = [("Courant", "tab:blue"), ("sound", "tab:green"), ("former", "tab:orange"), ("default", "k")]
 
 
 def plot_speed_accuracy(rows, path):
@@ -268,8 +272,7 @@ def plot_speed_accuracy(rows, path):
                     continue
                 x, y, l = zip(*pts)
                 default = variant == "default"
-                colour = ("k" if default else "tab:blue" if "Courant" in variant
-                          else "tab:green" if "sound" in variant else "tab:orange")
+                colour = next(c for key, c in COLOURS if key in variant)
                 ax.loglog(x, y, "o-" if default else "s--", lw=2.2 if default else 1.0,
                           color=colour, label=variant + (" (current)" if default else ""))
                 for xi, yi, li in zip(x, y, l):

@@ -122,8 +122,8 @@ struct Case {
   // Damping time of the relaxation (s); < 0: sqrt(h / g) (critical for a
   // gravity mode 13 h long).
   double settle_damping = -1;
-  // c dt / l0 of the relaxation's steps, [0, 1); 0: the run's own step
-  // (never smaller than the run's). The larger step relaxes in a third fewer
+  // c dt / l0 of the relaxation's steps, [0, 1), never a smaller step than
+  // the run's; 0: the run's own step. The larger step relaxes in a third fewer
   // steps; the last 3 settle_damping are taken at the run's step, so the
   // state handed to the run is its own step's equilibrium (without that
   // tail, at 0.5, the bed pressure rang 1.0-1.4 % off hydrostatic in the
