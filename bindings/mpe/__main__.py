@@ -86,8 +86,8 @@ def _studies(args) -> int:
         studies.OVERRIDES = list(args.set)
     out = Path(args.out) if args.out else Path("out") / f"studies_{level}"
     source = Path(args.source).resolve()
-    # Study 6's per-variant records are the data behind its table: kept with the docs.
-    records = Path(args.docs) / "validation" / f"stabilisers_{level}" if args.docs else None
+    # Studies 6 and 7 keep per-variant and per-case records, the data behind their tables, with the docs.
+    records = Path(args.docs) / "validation" if args.docs else None
     done = studies.run_studies(source, out, only=args.only, level=level, threads=args.threads,
                                reuse=args.reuse, records=records, workers=args.workers)
     for name, (_, table) in done.items():
@@ -177,12 +177,13 @@ def main(argv=None) -> int:
     s.add_argument("--out", help="directory for the runs (default out/studies_<level>)")
     s.add_argument("--threads", type=int, help="OpenMP threads (default: all cores)")
     s.add_argument("--workers", type=int, default=1,
-                   help="study 6: run its variants in this many Dask processes at once (default 1)")
+                   help="studies 6 and 7: run their variants or cases in this many Dask processes at "
+                        "once (default 1)")
     s.add_argument("--lee", nargs="+", choices=["101", "082", "089"],
                    help="Froude numbers of the Lee study (default: all three)")
     s.add_argument("--reuse", action="store_true",
-                   help="keep the metrics of runs already in --out for the same case and l0 (study 6: "
-                        "the variants already recorded under DOCS/validation/)")
+                   help="keep the metrics of runs already in --out for the same case and l0 (studies "
+                        "6 and 7: the variants and cases already recorded under DOCS/validation/)")
     s.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a key in every case of every study (repeatable), a controlled run of "
                         "the set; needs --out, refuses --docs")

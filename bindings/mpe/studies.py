@@ -10,6 +10,7 @@ cores and rewrite docs/validation.md with its figures.
 from __future__ import annotations
 
 import datetime
+import hashlib
 import json
 import math
 import shutil
@@ -425,6 +426,31 @@ def soliton_crest(case, times, *, threads=None):
     return out
 
 
+def _with_overrides(overrides, fn, *args):
+    """fn(*args) in a Dask worker, with this process's OVERRIDES (--set)."""
+    global OVERRIDES
+    OVERRIDES = list(overrides)
+    return fn(*args)
+
+
+def _in_parallel(calls, workers, threads, progress):
+    """{name: fn(*args, ...)} for calls = {name: (fn, args)}, each fn
+    taking threads and progress after args: in this process one after the
+    other, or (workers > 1 and more than one call) as Dask tasks on a
+    LocalCluster of that many processes, each with `threads` OpenMP threads
+    (default 1) and no progress line. The records fn writes are the results:
+    a sitting that stops keeps the calls already done."""
+    if workers > 1 and len(calls) > 1:
+        from dask.distributed import Client, LocalCluster
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            futures = {name: client.submit(_with_overrides, OVERRIDES, fn, *args, threads or 1, None,
+                                           key=f"{fn.__name__}-{name}", pure=False)
+                       for name, (fn, args) in calls.items()}
+            return {name: fut.result() for name, fut in futures.items()}
+    return {name: fn(*args, threads, progress) for name, (fn, args) in calls.items()}
+
+
 # Study 6's records are rerun when their version is not this one: raise it when
 # a change moves the figures (2: rigid bodies' layers reach down to l0/2).
 STABILISER_RECORD_VERSION = 2
@@ -448,7 +474,7 @@ def _stabiliser_settings(level):
     }
 
 
-def stabiliser_record(source, out, level, i, label, over, path, threads=None, reuse=False, progress=None):
+def stabiliser_record(source, out, level, i, label, over, path, reuse=False, threads=None, progress=None):
     """Run study 6's variant i (its still water, rest over a body, study 1 and
     the forming soliton) and write its record to `path`; returns the record.
     A top-level function so that a Dask worker can run it."""
@@ -479,7 +505,7 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
     hours, and with `reuse` a record whose overrides and version match is not
     run again, so the study can be finished over several sittings (the docs
     keep the records). workers > 1 runs the missing variants as Dask tasks
-    on a LocalCluster of that many processes (threads: OpenMP threads each)."""
+    (_in_parallel)."""
     from .sweep import check_workers
     check_workers(workers)
     records = Path(records or out)
@@ -494,20 +520,9 @@ def study_stabilisers(source, out, level, threads=None, progress=None, reuse=Fal
         if rec.get("overrides") == over and rec.get("version") == STABILISER_RECORD_VERSION:
             saved[i] = rec
     missing = [(i, label, over) for i, (label, over) in enumerate(variants) if i not in saved]
-    if workers > 1 and len(missing) > 1:
-        from dask.distributed import Client, LocalCluster
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
-            futures = {i: client.submit(stabiliser_record, str(source), str(out), level, i, label, over,
-                                        str(records / f"stabiliser_{i}.json"), threads or 1, reuse,
-                                        key=f"stabiliser-{i}", pure=False)
-                       for i, label, over in missing}
-            for i, fut in futures.items():
-                saved[i] = fut.result()
-    else:
-        for i, label, over in missing:
-            saved[i] = stabiliser_record(source, out, level, i, label, over, records / f"stabiliser_{i}.json",
-                                         threads, reuse, progress)
+    saved.update(_in_parallel({i: (stabiliser_record, (str(source), str(out), level, i, label, over,
+                                                       str(records / f"stabiliser_{i}.json"), reuse))
+                               for i, label, over in missing}, workers, threads, progress))
     results, rows = {}, []
     for i, (label, over) in enumerate(variants):
         r = saved[i]
@@ -589,20 +604,49 @@ def run_to_end(case, *, threads=None, chunk=0.1):
     return r
 
 
-def study_cases(source, out, level, threads=None, progress=None, reuse=False):
+# Study 7's records are rerun when their version is not this one.
+CASE_RECORD_VERSION = 1
+
+
+def case_record(source, path, record, threads=None, progress=None):
+    """Run the shipped case at `path` to its end (run_to_end) and write its
+    record, with the case file's hash, the overrides, the record version and
+    the commit it ran at, to `record`; returns the record. A top-level
+    function so that a Dask worker can run it."""
+    path = Path(path)
+    r = run_to_end(_core.load_case(str(path), list(OVERRIDES)), threads=threads)
+    r.update(case_sha256=hashlib.sha256(path.read_bytes()).hexdigest(), overrides=list(OVERRIDES),
+             version=CASE_RECORD_VERSION, measured_at=_provenance(source))
+    Path(record).parent.mkdir(parents=True, exist_ok=True)
+    Path(record).write_text(json.dumps(r, indent=1))
+    return r
+
+
+def study_cases(source, out, level, threads=None, progress=None, reuse=False, records=None, workers=1):
+    """Study 7: every shipped case to its end. A record per case,
+    records/<case>.json (records defaults to out/cases), written as each
+    case ends; with `reuse` a record of the same case file, overrides and
+    record version is not run again, so the study (hours at full level)
+    can be finished over several sittings. workers > 1 runs the missing
+    cases as Dask tasks (_in_parallel)."""
+    from .sweep import check_workers
+    check_workers(workers)
+    records = Path(records or Path(out) / "cases")
     files = sorted((Path(source) / "cases").glob("*.toml"))
     if level != "full":
         files = [f for f in files if f.stem.endswith("_coarse")]
+    saved = {}
+    for f in files:
+        rec = records / f"{f.stem}.json"
+        r = json.loads(rec.read_text()) if reuse and rec.exists() else {}
+        if (r.get("case_sha256") == hashlib.sha256(f.read_bytes()).hexdigest()
+                and r.get("overrides") == OVERRIDES and r.get("version") == CASE_RECORD_VERSION):
+            saved[f.stem] = r
+    saved.update(_in_parallel({f.stem: (case_record, (str(source), str(f), str(records / f"{f.stem}.json")))
+                               for f in files if f.stem not in saved}, workers, threads, progress))
     results, rows = {}, []
     for f in files:
-        saved = out / "cases" / f"{f.stem}.json"
-        if reuse and saved.exists():
-            r = json.loads(saved.read_text())
-        else:
-            r = run_to_end(_core.load_case(str(f), list(OVERRIDES)), threads=threads)
-            saved.parent.mkdir(parents=True, exist_ok=True)
-            saved.write_text(json.dumps(r, indent=1))
-        results[f.stem] = r
+        r = results[f.stem] = saved[f.stem]
         rows.append([f.name, "yes" if r["stable"] else "**no**: " + r["error"], f"{r['t_reached']:.3f} / {r['t_end']:g}",
                      f"{r['particles']:,}", f"{r['steps']:,}", f"{r['vmax']:.3f}", f"{r['wall_seconds']:.0f}"])
     table = markdown_table(["case", "stable to its end", "t reached / end (s)", "particles", "steps",
@@ -676,15 +720,17 @@ def run_studies(source, out, *, only=None, level="full", threads=None, progress=
                 records=None, workers=1):
     """Run the studies into `out` (a directory per run); returns
     {name: (results, markdown table)} and writes out/<study>.json and .md.
-    `records`: where study 6 keeps its per-variant records (default out);
-    `workers`: Dask processes running study 6's variants side by side."""
+    `records`: where studies 6 and 7 keep their per-variant and per-case
+    records (records/<study>_<level>/; default: in out); `workers`: Dask
+    processes running their variants or cases side by side."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     done = {}
     for name, (title, fn) in STUDIES.items():
         if only and name not in only:
             continue
-        kw = {"records": records, "workers": workers} if name == "stabilisers" else {}
+        kw = ({"records": records and Path(records) / f"{name}_{level}", "workers": workers}
+              if name in ("stabilisers", "cases") else {})
         results, table = fn(Path(source), out, level, threads=threads, progress=progress, reuse=reuse, **kw)
         done[name] = (results, table)
         (out / f"{name}.md").write_text(f"## {title}\n\n{table}")

@@ -1,9 +1,11 @@
 """Coarse versions of validation studies 1 to 4 (python -m mpe studies
 --coarse), with tolerances that fail when the physics breaks. How each was
 chosen is stated next to it; the full studies are docs/validation.md."""
+import hashlib
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -235,13 +237,29 @@ def test_stabilisers_side_by_side(out):
     assert table_again == table and [p.stat().st_mtime_ns for p in records] == stamps
 
 
-def test_shipped_coarse_cases_run_to_their_end():
+def test_shipped_coarse_cases_run_to_their_end(tmp_path):
     # Study 7's coarse level without the Lee case (the Lee study's coarse
-    # test runs the same scene): each run reaches its end time stably, its
-    # water slower than the long-wave speed (measured 0.23 and 0.32 sqrt(gh)
-    # at the end; a run that blows up moves particles at many times that).
-    for name in ("gaussian_michele_coarse", "oscillating_coarse"):
+    # test runs the same scene), as two Dask workers: each run reaches its
+    # end time stably, its water slower than the long-wave speed (measured
+    # 0.23 and 0.32 sqrt(gh) at the end; a run that blows up moves particles
+    # at many times that).
+    names = ("gaussian_michele_coarse", "oscillating_coarse")
+    (tmp_path / "cases").mkdir()
+    for name in names:
+        shutil.copy(SOURCE / "cases" / f"{name}.toml", tmp_path / "cases")
+    records = tmp_path / "records"
+    results, table = studies.study_cases(tmp_path, tmp_path / "out", "coarse", threads=1, reuse=True,
+                                         records=records, workers=2)
+    assert list(results) == list(names) and table.count("| yes |") == 2, table
+    for name, r in results.items():
         case = mpe.load_case(str(SOURCE / "cases" / f"{name}.toml"))
-        r = studies.run_to_end(case)
         assert r["stable"] and case.t_end - 1e-9 <= r["t_reached"] < case.t_end + 1e-3, r
         assert r["steps"] > 100 and 0.05 < r["vmax"] < 1.0, r
+    # The records carry the study over sittings: read back, not rerun; a
+    # case whose file changed would be run again.
+    stamps = {p.name: p.stat().st_mtime_ns for p in records.glob("*.json")}
+    assert sorted(stamps) == [f"{n}.json" for n in names]
+    again, table_again = studies.study_cases(tmp_path, tmp_path / "out", "coarse", reuse=True, records=records)
+    assert table_again == table and {p.name: p.stat().st_mtime_ns for p in records.glob("*.json")} == stamps
+    r = json.loads((records / f"{names[0]}.json").read_text())
+    assert r["case_sha256"] == hashlib.sha256((SOURCE / "cases" / f"{names[0]}.toml").read_bytes()).hexdigest()
