@@ -622,6 +622,17 @@ def case_record(source, path, record, threads=None, progress=None):
     return r
 
 
+def estimated_particle_steps(case):
+    """A case's cost, roughly: its water's particles times the steps of its
+    run and relaxation (auto: 20 sqrt(h / g)) at c = k_c sqrt(g h), or its own dt."""
+    particles = sum((x1 - x0) * (y1 - y0) for x0, x1, y0, y1 in case.fluid) / case.l0 ** 2
+    c = case.sound_speed_factor * math.sqrt(case.g * case.depth)
+    dt = case.dt or case.courant * case.l0 / c
+    settle_dt = case.settle_courant * case.l0 / c if case.settle_courant > 0 else dt
+    settle = case.settle_time if case.settle_time >= 0 else 20 * math.sqrt(case.depth / case.g)
+    return particles * (case.t_end / dt + settle / settle_dt)
+
+
 def study_cases(source, out, level, threads=None, progress=None, reuse=False, records=None, workers=1):
     """Study 7: every shipped case to its end. A record per case,
     records/<case>.json (records defaults to out/cases), written as each
@@ -642,8 +653,11 @@ def study_cases(source, out, level, threads=None, progress=None, reuse=False, re
         if (r.get("case_sha256") == hashlib.sha256(f.read_bytes()).hexdigest()
                 and r.get("overrides") == OVERRIDES and r.get("version") == CASE_RECORD_VERSION):
             saved[f.stem] = r
+    # Cheapest first, so that a sitting cut short records as many cases as it can.
+    missing = sorted((f for f in files if f.stem not in saved),
+                     key=lambda f: estimated_particle_steps(_core.load_case(str(f), list(OVERRIDES))))
     saved.update(_in_parallel({f.stem: (case_record, (str(source), str(f), str(records / f"{f.stem}.json")))
-                               for f in files if f.stem not in saved}, workers, threads, progress))
+                               for f in missing}, workers, threads, progress))
     results, rows = {}, []
     for f in files:
         r = results[f.stem] = saved[f.stem]
