@@ -255,8 +255,8 @@ def test_shipped_coarse_cases_run_to_their_end(tmp_path):
         case = mpe.load_case(str(SOURCE / "cases" / f"{name}.toml"))
         assert r["stable"] and case.t_end - 1e-9 <= r["t_reached"] < case.t_end + 1e-3, r
         assert r["steps"] > 100 and 0.05 < r["vmax"] < 1.0, r
-    # The records carry the study over sittings: read back, not rerun; a
-    # case whose file changed would be run again.
+    # The records carry the study over sittings: read back, not rerun. Each
+    # keeps its case file's hash, so that a changed case is run again.
     stamps = {p.name: p.stat().st_mtime_ns for p in records.glob("*.json")}
     assert sorted(stamps) == [f"{n}.json" for n in names]
     again, table_again = studies.study_cases(tmp_path, tmp_path / "out", "coarse", reuse=True, records=records)
