@@ -375,6 +375,13 @@ STABILISERS = [
     # 0.2 % of Laitone), with the repulsion it needs on the Lee case
     ("as default, Wendland C2 kernel + pair repulsion 0.5",
      ['kernel.type="wendland"', _stab(FV + "0.05", AV + '0.02,walls="slip"', 'type="pair_repulsion",threshold=0.5')]),
+    # twice the sound speed: both viscosities scale with c (nu_a = 0.05 c r_e,
+    # alpha c r_e), so k_c = 10 alone doubles them; halved, they are the default's
+    ("as default at k_c = 10 (both viscosities doubled with c)", ["physics.sound_speed_factor=10"]),
+    ("as default at k_c = 10, both viscosities held (filtered 0.025, artificial 0.01)",
+     ["physics.sound_speed_factor=10",
+      _stab(FV + "0.025", AV + '0.01,walls="slip"',
+            'type="pair_repulsion",threshold=0.5,partners="solid",response="inelastic"')]),
 ]
 STABILISER_TARGETS = {"vrms": 0.002, "vmax": 0.01, "eta": 0.05, "small": 0.05}
 
