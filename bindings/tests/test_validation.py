@@ -263,3 +263,25 @@ def test_shipped_coarse_cases_run_to_their_end(tmp_path):
     assert table_again == table and {p.name: p.stat().st_mtime_ns for p in records.glob("*.json")} == stamps
     r = json.loads((records / f"{names[0]}.json").read_text())
     assert r["case_sha256"] == hashlib.sha256((SOURCE / "cases" / f"{names[0]}.toml").read_bytes()).hexdigest()
+
+
+def test_cases_study_runs_the_cheapest_first_and_gives_dask_workers_the_set_values(tmp_path, monkeypatch):
+    # The order a sitting runs the missing cases in: by estimated
+    # particle-steps, so the paper-resolution Lee cases (about 4e9 each)
+    # come last and every *_coarse case before any paper-resolution one.
+    shipped = sorted((SOURCE / "cases").glob("*.toml"),
+                     key=lambda f: studies.estimated_particle_steps(mpe.load_case(str(f))))
+    stems = [f.stem for f in shipped]
+    assert set(stems[-3:]) == {"lee_fr082", "lee_fr089", "lee_fr101"}, stems
+    assert max(stems.index(s) for s in stems if s.endswith("_coarse")) < stems.index("gaussian_michele"), stems
+    # `studies --set` with --workers: the change reaches the Dask workers'
+    # runs (they import mpe.studies afresh, with no OVERRIDES of their own).
+    monkeypatch.setattr(studies, "OVERRIDES", ["time.end=0.05"])
+    names = ("gaussian_michele_coarse", "oscillating_coarse")
+    (tmp_path / "cases").mkdir()
+    for name in names:
+        shutil.copy(SOURCE / "cases" / f"{name}.toml", tmp_path / "cases")
+    results, _ = studies.study_cases(tmp_path, tmp_path / "out", "coarse", threads=1, records=tmp_path / "r",
+                                     workers=2)
+    for r in results.values():
+        assert r["overrides"] == ["time.end=0.05"] and r["t_end"] == 0.05 and r["t_reached"] < 0.06, r
